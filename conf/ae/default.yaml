@@ -1,0 +1,1 @@
+bottleneck: 3

@@ -1,0 +1,2 @@
+object_k: 7
+effect_k: 5

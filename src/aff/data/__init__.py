@@ -1,0 +1,1 @@
+"""Data contracts between stages: schemas, camera model, atomic writes, validation."""
