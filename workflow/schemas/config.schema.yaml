@@ -1,0 +1,19 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  Snakemake-level configuration of aff. Every experiment parameter lives in Hydra
+  (conf/); Snakemake only picks the experiment and passes Hydra overrides through.
+type: object
+properties:
+  experiment:
+    type: string
+    pattern: "^[A-Za-z0-9_]+$"
+    description: name of a file conf/experiment/<name>.yaml
+    default: paper
+  overrides:
+    type: array
+    items:
+      type: string
+      pattern: "^[+~]?[A-Za-z_][A-Za-z0-9_.]*=.*$"
+    description: Hydra overrides, e.g. ["sim.n_shards=8", "seed=3"]
+    default: []
+additionalProperties: false
