@@ -1,0 +1,38 @@
+"""Simulator throughput: interactions/s per core, split into physics, camera, writing;
+bytes per interaction on disk; peak memory of the process.
+
+    .venv/bin/python benchmarks/bench_sim.py [n_interactions]
+"""
+
+from __future__ import annotations
+
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from aff.config import compose
+from aff.sim.dataset import ShardTimings, simulate_shard
+
+
+def main(n: int) -> None:
+    cfg = compose("smoke", [f"sim.interactions_per_shard={n}"])
+    timings = ShardTimings()
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        path = simulate_shard(cfg, 0, Path(tmp), timings)
+        total = time.perf_counter() - t0
+        size = path.stat().st_size
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    per = {k: getattr(timings, k) / n * 1e3 for k in ("physics", "camera", "writing")}
+    print(f"interactions: {n}, wall {total:.1f} s (incl. world set-up), cpu-bound single process")
+    print(f"interactions/s: {n / total:.1f}")
+    print("ms per interaction: " + ", ".join(f"{k} {v:.1f}" for k, v in per.items()))
+    print(f"bytes per interaction: {size / n:,.0f}  ->  {size / n * 1000 / 1e6:.1f} MB per 1000, "
+          f"{size / n * 42000 / 1e9:.2f} GB at paper scale (42,000)")
+    print(f"peak memory (max RSS): {peak_mb:.0f} MB")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 200)

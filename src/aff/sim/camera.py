@@ -1,0 +1,120 @@
+"""The simulated range camera: exact ranges along the rays of an ``aff.data.CameraModel``.
+
+Two ways to get the range along each ray, one per camera model:
+
+* ``pinhole``: PyBullet's tiny renderer depth buffer, converted exactly -- the OpenGL
+  depth ``d`` gives the z-depth ``far*near/(far-(far-near)*d)`` and the range along a
+  ray is that depth divided by the cosine between the ray and the optical axis. About
+  ten times faster than ray casting, so it is the default.
+* ``equiangular``: the paper's ray array, cast with ``rayTestBatch`` (at most 16383 rays
+  per call).
+
+The robot filters itself out of its own range image (as a real robot does with its
+kinematic model): pixels that see the robot are invalid (NaN), like pixels that see
+nothing. Noise is zero-mean Gaussian on the valid ranges, variance in cm^2.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from aff.data.camera_model import CameraModel
+
+_MAX_RAYS_PER_CALL = 16383
+
+
+def camera_model(cam_cfg) -> CameraModel:
+    """The CameraModel for the ``sim.camera`` config: pose from ``position``/``target``."""
+    eye = np.asarray(cam_cfg["position"], dtype=float)
+    target = np.asarray(cam_cfg["target"], dtype=float)
+    z = target - eye
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])      # camera right
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)                     # camera down
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, eye
+    width, height = int(cam_cfg["width"]), int(cam_cfg["height"])
+    res = float(cam_cfg["angular_resolution_deg"])
+    common = dict(width=width, height=height, model=cam_cfg["model"], angular_resolution_deg=res,
+                  T_table_camera=tuple(tuple(float(v) for v in row) for row in T),
+                  noise_variance_cm2=float(cam_cfg["noise_variance_cm2"]))
+    if cam_cfg["model"] == "pinhole":
+        # same angular step as the paper's camera at the image centre. The principal point
+        # is where the tiny renderer puts it (it samples pixel corners, and flips rows):
+        # tests/test_sim_camera.py checks every pixel against exact ray-box geometry.
+        f = 1.0 / math.tan(math.radians(res))
+        return CameraModel(fx=f, fy=f, cx=width / 2, cy=height / 2 - 1, **common)
+    return CameraModel(**common)
+
+
+class RangeCamera:
+    """Senses range images of a PyBullet scene for one fixed CameraModel."""
+
+    def __init__(self, bc, model: CameraModel, near: float, far: float):
+        self.bc, self.model, self.near, self.far = bc, model, near, far
+        T = model.transform
+        self._origin = T[:3, 3]
+        self._rays_camera = model.ray_directions()                      # (H, W, 3) unit
+        self._rays_table = self._rays_camera @ T[:3, :3].T              # (H, W, 3) unit
+        self._sigma_m = math.sqrt(model.noise_variance_cm2) / 100.0
+        if model.model == "pinhole":
+            eye, z, y = T[:3, 3], T[:3, 2], T[:3, 1]
+            self._view = bc.computeViewMatrix(eye.tolist(), (eye + z).tolist(), (-y).tolist())
+            fov_v = math.degrees(2 * math.atan((model.height / 2) / model.fy))
+            self._proj = bc.computeProjectionMatrixFOV(fov_v, model.width / model.height, near, far)
+
+    def sense(self, exclude_bodies: tuple[int, ...] = (), rng: np.random.Generator | None = None) -> np.ndarray:
+        """(H, W) float64 range in metres, NaN where nothing (or an excluded body) is seen.
+
+        ``rng`` adds the camera's Gaussian noise; without it the ranges are exact.
+        """
+        if self.model.model == "pinhole":
+            rng_m = self.render_depth(exclude_bodies)
+        else:
+            rng_m = self.cast_rays(exclude_bodies)
+        if rng is not None and self._sigma_m > 0:
+            noise = rng.normal(0.0, self._sigma_m, size=rng_m.shape)
+            rng_m = rng_m + noise   # NaN stays NaN
+        return rng_m
+
+    def render_depth(self, exclude_bodies: tuple[int, ...] = ()) -> np.ndarray:
+        """Exact range along each pinhole ray from the tiny renderer's depth buffer."""
+        w, h = self.model.width, self.model.height
+        _, _, _, depth, seg = self.bc.getCameraImage(w, h, self._view, self._proj,
+                                                     renderer=self.bc.ER_TINY_RENDERER)
+        d = np.asarray(depth, dtype=np.float64).reshape(h, w)
+        seg = np.asarray(seg).reshape(h, w)
+        z = self.far * self.near / (self.far - (self.far - self.near) * d)
+        out = z / self._rays_camera[..., 2]
+        invalid = (d >= 1.0) | (seg < 0) | np.isin(seg, exclude_bodies)
+        out[invalid] = np.nan
+        return out
+
+    def render_rgb(self, width: int, height: int) -> np.ndarray:
+        """(height, width, 3) uint8 picture from the camera's pose (for people, not data)."""
+        T = self.model.transform
+        eye, z, y = T[:3, 3], T[:3, 2], T[:3, 1]
+        view = self.bc.computeViewMatrix(eye.tolist(), (eye + z).tolist(), (-y).tolist())
+        fov_v = 2 * math.degrees(math.atan(math.tan(math.radians(self.model.angular_resolution_deg))
+                                           * self.model.height / 2))
+        proj = self.bc.computeProjectionMatrixFOV(fov_v, width / height, self.near, self.far)
+        rgba = self.bc.getCameraImage(width, height, view, proj, renderer=self.bc.ER_TINY_RENDERER)[2]
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3]
+
+    def cast_rays(self, exclude_bodies: tuple[int, ...] = ()) -> np.ndarray:
+        """Exact range along every ray of the model by ray casting (any camera model)."""
+        h, w = self.model.height, self.model.width
+        dirs = self._rays_table.reshape(-1, 3)
+        starts = np.broadcast_to(self._origin, dirs.shape)
+        ends = self._origin + dirs * self.far
+        out = np.full(h * w, np.nan)
+        for lo in range(0, len(dirs), _MAX_RAYS_PER_CALL):
+            hi = min(lo + _MAX_RAYS_PER_CALL, len(dirs))
+            hits = self.bc.rayTestBatch(starts[lo:hi].tolist(), ends[lo:hi].tolist())
+            for k, hit in enumerate(hits):
+                if hit[0] >= 0 and hit[0] not in exclude_bodies:
+                    out[lo + k] = hit[2] * self.far
+        return out.reshape(h, w)

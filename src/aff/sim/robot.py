@@ -1,0 +1,129 @@
+"""The Franka Panda from ``pybullet_data``, moved only through its joint motors.
+
+The hand always points down; its yaw is chosen so that the hand's x axis runs along the
+direction of motion, so the closed fingers push side by side and the open fingers
+straddle the object during a grasp. Cartesian straight-line moves are tracked by
+re-solving inverse kinematics every ``steps_per_control`` physics steps and handing the
+joint targets to POSITION_CONTROL motors.
+
+Free-space moves that never touch the object (to the start pose of an action, and back
+to the retracted pose out of the camera's view) are not simulated: the joints are set to
+the IK solution for that pose. Every contact with the object happens under motor control.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet_data
+
+ARM_JOINTS = tuple(range(7))
+FINGER_JOINTS = (9, 10)
+HAND_LINK = 11            # panda_grasptarget: between the fingertips
+FINGER_OPEN = 0.04        # each finger's travel, m (8 cm between open fingers)
+_REST = (0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785)
+_IK_REFINEMENTS = 4
+
+
+class Panda:
+    def __init__(self, bc, base_position, step, steps_per_control: int, max_joint_force: float,
+                 finger_force: float):
+        """``step`` advances the world by one physics step (the world owns stepping)."""
+        self.bc = bc
+        self.body = bc.loadURDF(f"{pybullet_data.getDataPath()}/franka_panda/panda.urdf",
+                                basePosition=base_position, useFixedBase=True)
+        self._step = step
+        self.steps_per_control = steps_per_control
+        self.max_joint_force = max_joint_force
+        self.finger_force = finger_force
+        self.dt = bc.getPhysicsEngineParameters()["fixedTimeStep"]
+        info = [bc.getJointInfo(self.body, j) for j in ARM_JOINTS]
+        self._lower = [i[8] for i in info] + [0.0, 0.0]
+        self._upper = [i[9] for i in info] + [FINGER_OPEN, FINGER_OPEN]
+        self._ranges = [u - lo for lo, u in zip(self._lower, self._upper)]
+        for link in FINGER_JOINTS:
+            bc.changeDynamics(self.body, link, lateralFriction=1.2, spinningFriction=0.01)
+        self.finger_target = 0.0
+        self._visual_colours = {v[1]: v[7] for v in bc.getVisualShapeData(self.body)}
+        self.visible = True
+
+    # ---- state -----------------------------------------------------------------------
+    def set_visible(self, visible: bool) -> None:
+        """Show or hide the arm's meshes in camera images (physics is unaffected).
+
+        The tiny renderer rasterises every mesh whether it lands in the image or not,
+        and the Panda's meshes cost it about four times more than the rest of the scene;
+        hiding the arm while it is retracted out of view changes no pixel.
+        """
+        if visible == self.visible:
+            return
+        for link, colour in self._visual_colours.items():
+            rgba = list(colour[:3]) + [colour[3] if visible else 0.0]
+            self.bc.changeVisualShape(self.body, link, rgbaColor=rgba)
+        self.visible = visible
+
+    def set_joints(self, arm: tuple[float, ...], finger: float) -> None:
+        """Put the arm at ``arm`` (rad) with each finger at ``finger`` (m), at rest, motors holding."""
+        for j, q in zip(ARM_JOINTS, arm):
+            self.bc.resetJointState(self.body, j, q, 0.0)
+        for j in FINGER_JOINTS:
+            self.bc.resetJointState(self.body, j, finger, 0.0)
+        self.finger_target = finger
+        self._command(list(arm))
+
+    def set_hand_pose(self, position, yaw: float, finger: float) -> None:
+        """Put the hand at ``position`` pointing down with ``yaw`` (joint reset, no contact)."""
+        self.set_visible(True)
+        self.set_joints(_REST, finger)
+        orn = self._down(yaw)
+        for _ in range(_IK_REFINEMENTS):
+            q = self._ik(position, orn)
+            for j, qj in zip(ARM_JOINTS, q):
+                self.bc.resetJointState(self.body, j, qj, 0.0)
+        self._command(q)
+
+    def hand_position(self) -> np.ndarray:
+        return np.asarray(self.bc.getLinkState(self.body, HAND_LINK, computeForwardKinematics=1)[4])
+
+    # ---- motion under motor control --------------------------------------------------
+    def move_hand(self, target, yaw: float, speed: float) -> None:
+        """Straight line from the current hand position to ``target`` at ``speed`` m/s."""
+        start = self.hand_position()
+        target = np.asarray(target, dtype=float)
+        distance = float(np.linalg.norm(target - start))
+        n = max(1, math.ceil(distance / (speed * self.dt * self.steps_per_control)))
+        orn = self._down(yaw)
+        for k in range(1, n + 1):
+            self._command(self._ik(start + (target - start) * k / n, orn))
+            for _ in range(self.steps_per_control):
+                self._step()
+
+    def close_fingers(self, duration: float) -> None:
+        """Drive the fingers shut with ``finger_force`` for ``duration`` s (arm holding)."""
+        self.finger_target = 0.0
+        self._command_fingers()
+        for _ in range(max(1, round(duration / self.dt))):
+            self._step()
+
+    # ---- internals ---------------------------------------------------------------------
+    def _down(self, yaw: float):
+        return self.bc.getQuaternionFromEuler([math.pi, 0.0, yaw])
+
+    def _ik(self, position, orientation) -> list[float]:
+        q = self.bc.calculateInverseKinematics(
+            self.body, HAND_LINK, list(position), orientation,
+            lowerLimits=self._lower, upperLimits=self._upper, jointRanges=self._ranges,
+            restPoses=list(_REST) + [self.finger_target] * 2, maxNumIterations=20,
+            residualThreshold=1e-5)
+        return list(q[:7])
+
+    def _command(self, arm: list[float]) -> None:
+        self.bc.setJointMotorControlArray(self.body, list(ARM_JOINTS), self.bc.POSITION_CONTROL,
+                                          targetPositions=arm, forces=[self.max_joint_force] * 7)
+        self._command_fingers()
+
+    def _command_fingers(self) -> None:
+        self.bc.setJointMotorControlArray(self.body, list(FINGER_JOINTS), self.bc.POSITION_CONTROL,
+                                          targetPositions=[self.finger_target] * 2,
+                                          forces=[self.finger_force] * 2)

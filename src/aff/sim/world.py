@@ -1,0 +1,145 @@
+"""The robot's world: one PyBullet DIRECT client with table, Panda, range camera and
+at most one object. The shard loop and closed-loop planning use the same API::
+
+    scene = Scene(sim_cfg)
+    scene.reset("box_small", rng)      # spawn, resting on the table, arm retracted
+    before = scene.sense(rng)          # (H, W) range, metres, NaN = invalid
+    scene.execute("push_left")         # through the joints, then settle
+    after = scene.sense(rng)
+    scene.object_pose()                # (x, y, z, qx, qy, qz, qw), table frame
+
+The world frame is the table frame (origin on the table top, x away from the robot,
+y left, z up). URDFs are loaded once per Scene; each interaction removes the previous
+object and spawns the next, so a sequence of interactions is a pure function of the
+sequence of (object, rng) it is given.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pybullet_utils import bullet_client
+import pybullet
+
+from aff.sim import actions as _actions
+from aff.sim.camera import RangeCamera, camera_model
+from aff.sim.objects import SPECS, ObjectSpec, Placement, create_body, resting_pose, sample_placement
+from aff.sim.robot import Panda
+
+
+class Scene:
+    def __init__(self, sim_cfg):
+        """``sim_cfg``: the ``sim`` config section (DictConfig or plain dict)."""
+        cfg = _plain(sim_cfg)
+        self.cfg = cfg
+        self.params = cfg["actions_params"]
+        self._settle = cfg["settle"]
+        self._workspace = cfg["workspace"]
+        bc = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        self.bc = bc
+        phys = cfg["physics"]
+        bc.setPhysicsEngineParameter(fixedTimeStep=phys["time_step"],
+                                     numSolverIterations=phys["solver_iterations"],
+                                     deterministicOverlappingPairs=1)
+        bc.setGravity(0, 0, -phys["gravity"])
+        self.table = self._build_table(cfg["table"])
+        rob = cfg["robot"]
+        self._retract = tuple(rob["retract_joints"])
+        self.robot = Panda(bc, [rob["base_x"], rob["base_y"], 0.0], self.step,
+                           phys["steps_per_control"], rob["max_joint_force"], rob["finger_force"])
+        self.retract_arm()
+        cam = cfg["camera"]
+        self.camera = RangeCamera(bc, camera_model(cam), cam["near"], cam["far"])
+        self.object: int | None = None
+        self.object_type: str | None = None
+        self.spec: ObjectSpec | None = None
+        self.placement: Placement | None = None
+
+    # ---- the API ---------------------------------------------------------------------
+    def reset(self, object_type: str, rng: np.random.Generator) -> Placement:
+        """Remove any object, retract the arm, spawn ``object_type`` at a random resting placement."""
+        if object_type not in SPECS:
+            raise ValueError(f"unknown object type {object_type!r}; expected one of {list(SPECS)}")
+        if self.object is not None:
+            self.bc.removeBody(self.object)
+        self.retract_arm()
+        ws = self._workspace
+        spec = SPECS[object_type]
+        placement = sample_placement(spec, rng, (ws["x_min"], ws["x_max"]), (ws["y_min"], ws["y_max"]),
+                                     ws["cylinder_lying_probability"])
+        position, orientation = resting_pose(spec, placement)
+        self.object = create_body(self.bc, spec, position, orientation)
+        self.object_type, self.spec, self.placement = object_type, spec, placement
+        for _ in range(self._settle["spawn_steps"]):
+            self.step()
+        return placement
+
+    def sense(self, rng: np.random.Generator | None = None) -> np.ndarray:
+        """(H, W) range image in metres, the robot filtered out; ``rng`` adds the camera noise."""
+        return self.camera.sense(exclude_bodies=(self.robot.body,), rng=rng)
+
+    def execute(self, action: str) -> None:
+        """Perform ``action`` on the object through the arm's joints and let the scene settle."""
+        self._require_object()
+        _actions.perform(self, action)
+        self.settle()
+
+    def object_pose(self) -> tuple[float, ...]:
+        self._require_object()
+        pos, orn = self.bc.getBasePositionAndOrientation(self.object)
+        return (*pos, *orn)
+
+    def close(self) -> None:
+        self.bc.disconnect()
+
+    # ---- used by the actions -------------------------------------------------------------
+    def step(self) -> None:
+        self.bc.stepSimulation()
+
+    def retract_arm(self) -> None:
+        """Fold the arm out of the camera's view (tests check that no pixel then sees it)."""
+        self.robot.set_joints(self._retract, finger=0.0)
+        self.robot.set_visible(False)
+
+    def object_aabb(self) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = self.bc.getAABB(self.object)
+        return np.asarray(lo), np.asarray(hi)
+
+    def settle(self) -> int:
+        """Step until the object is still for ``still_steps`` steps, has fallen off, or time is up."""
+        s = self._settle
+        max_steps = round(s["max_time"] / self.robot.dt)
+        still = 0
+        for n in range(max_steps):
+            self.step()
+            lin, ang = self.bc.getBaseVelocity(self.object)
+            if np.linalg.norm(lin) < s["linear_velocity_tol"] and np.linalg.norm(ang) < s["angular_velocity_tol"]:
+                still += 1
+                if still >= s["still_steps"]:
+                    return n + 1
+            else:
+                still = 0
+            if self.bc.getBasePositionAndOrientation(self.object)[0][2] < s["fallen_z"]:
+                return n + 1
+        return max_steps
+
+    # ---- internals ---------------------------------------------------------------------
+    def _build_table(self, t) -> int:
+        half = [(t["x_max"] - t["x_min"]) / 2, (t["y_max"] - t["y_min"]) / 2, t["thickness"] / 2]
+        centre = [(t["x_max"] + t["x_min"]) / 2, (t["y_max"] + t["y_min"]) / 2, -t["thickness"] / 2]
+        col = self.bc.createCollisionShape(self.bc.GEOM_BOX, halfExtents=half)
+        vis = self.bc.createVisualShape(self.bc.GEOM_BOX, halfExtents=half, rgbaColor=[0.6, 0.45, 0.3, 1])
+        body = self.bc.createMultiBody(0, col, vis, centre)
+        self.bc.changeDynamics(body, -1, lateralFriction=t["lateral_friction"])
+        return body
+
+    def _require_object(self) -> None:
+        if self.object is None:
+            raise RuntimeError("no object in the scene: call reset(object_type, rng) first")
+
+
+def _plain(sim_cfg) -> dict:
+    from omegaconf import DictConfig, OmegaConf
+
+    if isinstance(sim_cfg, DictConfig):
+        return OmegaConf.to_container(sim_cfg, resolve=True)
+    return dict(sim_cfg)

@@ -1,0 +1,103 @@
+"""The simulated range camera against geometry with a known answer (noise off)."""
+
+import numpy as np
+import pytest
+
+from aff.config import compose
+from aff.sim.objects import ObjectSpec, create_body
+from aff.sim.world import Scene
+
+BOX_SIZE = np.array([0.10, 0.06, 0.08])
+BOX_CENTRE = np.array([0.03, -0.04, BOX_SIZE[2] / 2])
+
+
+@pytest.fixture(scope="module")
+def scene():
+    cfg = compose("smoke", ["sim.camera.noise_variance_cm2=0.2"])
+    s = Scene(cfg.sim)
+    spec = ObjectSpec("box", tuple(BOX_SIZE), 1.0, 0.5, 0.0, 0.0)
+    s.object = create_body(s.bc, spec, BOX_CENTRE.tolist(), [0, 0, 0, 1])
+    yield s
+    s.close()
+
+
+def _slab(origin, dirs, lo, hi):
+    """Distance along each unit ray to an axis-aligned box (inf where missed)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (lo - origin) / dirs
+        t2 = (hi - origin) / dirs
+    t_near = np.nanmax(np.minimum(t1, t2), axis=-1)
+    t_far = np.nanmin(np.maximum(t1, t2), axis=-1)
+    hit = (t_far >= t_near) & (t_far > 0)
+    return np.where(hit, t_near, np.inf)
+
+
+def _expected(scene):
+    """Analytic range image: first hit of every ray with the box or the table slab."""
+    model = scene.camera.model
+    T = model.transform
+    dirs = model.ray_directions() @ T[:3, :3].T
+    origin = T[:3, 3]
+    t = scene.cfg["table"]
+    table = _slab(origin, dirs, np.array([t["x_min"], t["y_min"], -t["thickness"]]),
+                  np.array([t["x_max"], t["y_max"], 0.0]))
+    box = _slab(origin, dirs, BOX_CENTRE - BOX_SIZE / 2, BOX_CENTRE + BOX_SIZE / 2)
+    r = np.minimum(table, box)
+    r[~np.isfinite(r)] = np.nan
+    return r, np.isfinite(box) & (box <= table)
+
+
+def test_ray_cast_matches_geometry(scene):
+    expected, on_box = _expected(scene)
+    got = scene.camera.cast_rays()
+    assert on_box.sum() > 200                      # the box is well inside the view
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(expected))
+    err = np.abs(got - expected)[~np.isnan(got)]
+    # Bullet rounds box edges by its collision margin: the few rays that graze an edge
+    # hit the next surface instead
+    assert np.mean(err < 1e-4) > 0.995
+
+
+def test_depth_buffer_matches_geometry(scene):
+    expected, on_box = _expected(scene)
+    got = scene.camera.render_depth()
+    # a rasteriser and an exact ray may disagree on which surface covers a pixel only
+    # along silhouette edges; everywhere else the depth conversion must be exact
+    agree = np.isnan(got) == np.isnan(expected)
+    assert agree.mean() > 0.99
+    both = agree & ~np.isnan(got)
+    err = np.abs(got[both] - expected[both])
+    assert np.quantile(err, 0.99) < 1e-5
+    assert np.median(err[on_box[both]]) < 1e-5
+
+
+def test_retracted_arm_is_out_of_view(scene):
+    scene.retract_arm()
+    hidden = scene.camera.render_depth()
+    scene.robot.set_visible(True)
+    try:
+        shown = scene.camera.render_depth(exclude_bodies=(scene.robot.body,))
+    finally:
+        scene.robot.set_visible(False)
+    np.testing.assert_array_equal(hidden, shown)
+
+
+def test_ranges_back_to_points_land_on_the_table(scene):
+    expected, on_box = _expected(scene)
+    got = scene.sense()
+    model = scene.camera.model
+    T = model.transform
+    pts = (model.ray_directions() * got[..., None]) @ T[:3, :3].T + T[:3, 3]
+    table_px = ~on_box & ~np.isnan(got) & ~np.isnan(expected)
+    assert np.abs(pts[table_px][:, 2]).max() < 2e-3
+    top = pts[on_box & ~np.isnan(got)]
+    assert np.isclose(np.quantile(top[:, 2], 0.95), BOX_SIZE[2], atol=2e-3)
+
+
+def test_noise_has_the_configured_variance(scene):
+    exact = scene.camera.render_depth()
+    noisy = scene.camera.sense(rng=np.random.default_rng(0))
+    diff = (noisy - exact)[~np.isnan(exact)]
+    sigma = np.sqrt(0.2) / 100.0    # 0.2 cm^2
+    assert abs(diff.mean()) < 3e-4
+    assert abs(diff.std() / sigma - 1) < 0.05

@@ -1,0 +1,71 @@
+"""Shards: schema, metadata, ids, balanced plan, determinism in (seed, shard, config)."""
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from aff.config import compose
+from aff.data.range_codec import decode_many
+from aff.data.shards import META_CONFIG_HASH, SHARD_SCHEMA, read_shard
+from aff.sim.dataset import data_config_hash, shard_plan, simulate_shard
+
+N = 4
+
+
+def _cfg(*overrides):
+    return compose("smoke", [f"sim.interactions_per_shard={N}", *overrides])
+
+
+@pytest.fixture(scope="module")
+def shard_paths(tmp_path_factory):
+    root = tmp_path_factory.mktemp("shards")
+    a = simulate_shard(_cfg(), 1, root / "a")
+    b = simulate_shard(_cfg(), 1, root / "b")
+    c = simulate_shard(_cfg("seed=5"), 1, root / "c")
+    return a, b, c
+
+
+def test_schema_metadata_and_ids(shard_paths):
+    table, camera = read_shard(shard_paths[0])
+    assert table.schema.remove_metadata().equals(SHARD_SCHEMA)
+    assert table.column("interaction_id").to_pylist() == [N + i for i in range(N)]
+    assert set(table.column("shard").to_pylist()) == {1}
+    assert (camera.width, camera.height) == (176, 144)
+    meta = pq.read_schema(shard_paths[0]).metadata
+    assert meta[META_CONFIG_HASH].decode() == data_config_hash(_cfg())
+    ranges = decode_many(table.column("range_before").to_pylist(), camera)
+    assert ranges.shape == (N, 144, 176)
+    assert 0.5 < np.isfinite(ranges).mean() < 1.0        # table and object seen, background not
+
+
+def test_same_seed_identical_rows(shard_paths):
+    a, _ = read_shard(shard_paths[0])
+    b, _ = read_shard(shard_paths[1])
+    assert a.equals(b)
+
+
+def test_other_seed_different_rows(shard_paths):
+    a, _ = read_shard(shard_paths[0])
+    c, _ = read_shard(shard_paths[2])
+    assert a.column("pose_before").to_pylist() != c.column("pose_before").to_pylist()
+    assert a.column("range_before").to_pylist() != c.column("range_before").to_pylist()
+
+
+def test_config_hash_ignores_the_shard_index_only():
+    assert data_config_hash(_cfg("sim.shard=0")) == data_config_hash(_cfg("sim.shard=1"))
+    assert data_config_hash(_cfg()) != data_config_hash(_cfg("sim.actions_params.push_distance=0.2"))
+
+
+def test_plan_is_balanced_and_seeded():
+    actions = ["push_left", "push_right", "push_forward", "lift"]
+    objects = ["ball_small", "box_large", "pitcher"]
+    acts, objs = shard_plan(0, 3, 12, actions, objects)
+    assert sorted(acts) == sorted(actions * 3) and sorted(objs) == sorted(objects * 4)
+    assert shard_plan(0, 3, 12, actions, objects) == (acts, objs)
+    assert shard_plan(0, 4, 12, actions, objects) != (acts, objs)
+
+
+def test_shard_out_of_range_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="n_shards"):
+        simulate_shard(_cfg(), 2, tmp_path)
+    assert not any(tmp_path.iterdir())
