@@ -74,9 +74,27 @@ def read_camera(path: str | os.PathLike) -> CameraModel:
         raise ShardError(f"{path}: camera model in the metadata is invalid: {exc}") from exc
 
 
+def validate_shard(path: str | os.PathLike, columns: list[str] | None = None) -> CameraModel:
+    """Check one shard without reading its data: a Parquet file whose contract columns
+    (or just ``columns``) are present with their types, and a camera model in its
+    metadata. Returns the camera model."""
+    _check_schema(_open(path), path, columns)
+    return read_camera(path)
+
+
 def read_shard(path: str | os.PathLike, columns: list[str] | None = None) -> tuple[pa.Table, CameraModel]:
     """Read and validate one shard: every contract column present with its type."""
     pf = _open(path)
+    _check_schema(pf, path, columns)
+    camera = read_camera(path)
+    try:
+        table = pf.read(columns=columns)
+    except (OSError, pa.ArrowException) as exc:
+        raise ShardError(f"{path}: cannot read the data ({exc})") from exc
+    return table, camera
+
+
+def _check_schema(pf: pq.ParquetFile, path: str | os.PathLike, columns: list[str] | None) -> None:
     schema = pf.schema_arrow
     for field in SHARD_SCHEMA:
         if columns is not None and field.name not in columns:
@@ -86,12 +104,6 @@ def read_shard(path: str | os.PathLike, columns: list[str] | None = None) -> tup
         actual = schema.field(field.name).type
         if actual != field.type:
             raise ShardError(f"{path}: column {field.name!r} has type {actual}, expected {field.type}")
-    camera = read_camera(path)
-    try:
-        table = pf.read(columns=columns)
-    except (OSError, pa.ArrowException) as exc:
-        raise ShardError(f"{path}: cannot read the data ({exc})") from exc
-    return table, camera
 
 
 def _open(path: str | os.PathLike) -> pq.ParquetFile:

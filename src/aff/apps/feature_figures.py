@@ -1,0 +1,93 @@
+"""The paper's Fig. 4 from ``features.parquet``: ``python -m aff.apps.feature_figures experiment=smoke``.
+
+Writes under ``cfg.paths.figures``:
+
+* ``features_cylinder.png``: the 43 initial features of one cylinder (the first by
+  interaction id), bars coloured by group (visibility, position, shape);
+* ``features_by_object.png``: the same for the mean initial features of each object type.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import hydra
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from omegaconf import DictConfig  # noqa: E402
+
+import aff.config  # noqa: E402
+from aff.data.atomic import atomic_path  # noqa: E402
+from aff.data.features import POSITION_FEATURES, VISIBILITY_FEATURE, columns, feature_names, n_bins_of  # noqa: E402
+from aff.data.shards import OBJECT_TYPES  # noqa: E402
+
+GROUP_COLOURS = {"visibility": "tab:red", "position": "tab:blue", "shape": "tab:green"}
+
+
+def plot_feature_figures(features_path: str | os.PathLike, figures_dir: str | os.PathLike) -> list[Path]:
+    """Draw both figures from the initial features; returns the files written."""
+    df = pd.read_parquet(features_path)
+    names = feature_names(n_bins_of(list(df.columns)))
+    init = columns("init", names=names)
+    cylinders = df[df.object_type.str.startswith("cylinder")].sort_values("interaction_id")
+    if cylinders.empty:
+        raise ValueError(f"{features_path}: no cylinder_* interaction to draw")
+    one = cylinders.iloc[0]
+    figures_dir = Path(figures_dir)
+
+    fig, ax = plt.subplots(figsize=(12, 3.5))
+    _bars(ax, names, one[init].to_numpy(float))
+    ax.set_title(f"Initial features of a {one.object_type} (interaction {one.interaction_id})")
+    ax.legend(handles=_legend(), loc="upper right")
+    written = [_save(fig, figures_dir / "features_cylinder.png")]
+
+    present = [t for t in OBJECT_TYPES if t in set(df.object_type)]
+    means = df.groupby("object_type")[init].mean()
+    fig, axes = plt.subplots(len(present), 1, figsize=(12, 2.2 * len(present)), sharex=True, squeeze=False)
+    for ax, obj in zip(axes[:, 0], present):
+        _bars(ax, names, means.loc[obj].to_numpy(float))
+        ax.set_ylabel(obj, rotation=0, ha="right", va="center")
+    axes[0, 0].set_title("Mean initial features per object type")
+    axes[0, 0].legend(handles=_legend(), loc="upper right")
+    written.append(_save(fig, figures_dir / "features_by_object.png"))
+    return written
+
+
+def _group(name: str) -> str:
+    if name == VISIBILITY_FEATURE:
+        return "visibility"
+    return "position" if name in POSITION_FEATURES else "shape"
+
+
+def _bars(ax, names: tuple[str, ...], values: np.ndarray) -> None:
+    ax.bar(np.arange(len(names)), values, color=[GROUP_COLOURS[_group(n)] for n in names])
+    ax.set_xticks(np.arange(len(names)), names, rotation=90, fontsize=7)
+    ax.axhline(0, color="black", linewidth=0.5)
+    ax.set_xlim(-0.7, len(names) - 0.3)
+
+
+def _legend():
+    return [matplotlib.patches.Patch(color=c, label=g) for g, c in GROUP_COLOURS.items()]
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=120)
+    plt.close(fig)
+    return path
+
+
+@hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    aff.config.validate(cfg)
+    plot_feature_figures(cfg.paths.features, cfg.paths.figures)
+
+
+if __name__ == "__main__":
+    main()

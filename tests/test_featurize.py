@@ -1,0 +1,197 @@
+"""The featurize stage end to end on tiny synthetic shards with the real contract."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute  # noqa: F401  (pa.compute)
+import pyarrow.parquet as pq
+import pytest
+
+from aff.data.features import STATES, columns, feature_names
+from aff.data.shards import ShardError
+from aff.perception.featurize_shards import features_schema, featurize_shards
+from aff.perception.params import PerceptionParams
+from aff.perception.split import split_labels
+from synthetic_scenes import look_at_camera, synthetic_rows, write_synthetic_shard
+
+ROOT = Path(__file__).resolve().parents[1]
+N_PER_SHARD = 28
+
+
+@pytest.fixture(scope="module")
+def camera():
+    return look_at_camera(model="pinhole")
+
+
+@pytest.fixture(scope="module")
+def shards(tmp_path_factory, camera):
+    d = tmp_path_factory.mktemp("shards")
+    return [write_synthetic_shard(d / f"{i}.parquet", camera,
+                                  synthetic_rows(N_PER_SHARD, camera, seed=i, shard=i, first_id=1000 * i))
+            for i in range(2)]
+
+
+@pytest.fixture(scope="module")
+def features(shards, tmp_path_factory):
+    out = tmp_path_factory.mktemp("out") / "features.parquet"
+    featurize_shards(shards, out, PerceptionParams(), test_fraction=0.5, seed=0, batch_size=16)
+    return pq.read_table(out)
+
+
+def test_columns_are_the_contract_in_order_with_their_dtypes(features):
+    names = features.schema.names
+    assert names[:3] == ["interaction_id", "action", "split"]
+    expected = [c for s in STATES for c in columns(s, 18)]
+    assert names[3:3 + len(expected)] == expected and len(expected) == 3 * 43
+    assert names[3 + len(expected)] == "object_type"
+    for c in expected:
+        assert features.schema.field(c).type == pa.float32()
+    assert features.schema.field("interaction_id").type == pa.int64()
+    assert {"pose_before_x", "pose_after_qw", "object_size_2", "object_mass"} <= set(names)
+    assert features.schema.equals(features_schema(18), check_metadata=False)
+
+
+def test_one_row_per_interaction_with_effect_final_minus_init_and_no_nan(features):
+    df = features.to_pandas()
+    assert len(df) == 2 * N_PER_SHARD and df.interaction_id.is_unique
+    for f in feature_names(18):
+        np.testing.assert_allclose(df[f"effect_{f}"], df[f"final_{f}"] - df[f"init_{f}"], atol=1e-6)
+    assert not df.isna().any().any()
+    assert (df.init_visibility == 1).all()
+    # the synthetic balls roll off the table when pushed; everything else stays in view
+    gone = df.object_type.str.startswith("ball") & (df.action != "lift")
+    assert (df.final_visibility == np.where(gone, 0, 1)).all()
+    pushed = df[(df.action == "push_forward") & ~gone]
+    np.testing.assert_allclose(pushed.effect_x_max, 0.08, atol=0.015)
+    lifted = df[df.action == "lift"]
+    np.testing.assert_allclose(lifted.effect_z_max, 0.10, atol=0.015)
+
+
+def test_split_is_stratified_and_deterministic(features, shards, tmp_path):
+    df = features.to_pandas()
+    assert set(df.split) == {"train", "test"}
+    per_stratum = df.groupby(["action", "object_type"]).split.apply(lambda s: (s == "test").sum())
+    assert (per_stratum == 1).all()  # two interactions per stratum, half of them test
+    again = tmp_path / "again.parquet"
+    featurize_shards(shards, again, PerceptionParams(median_size=3), test_fraction=0.5, seed=0)
+    assert pq.read_table(again).column("split").to_pylist() == features.column("split").to_pylist()
+
+
+def test_split_fraction_and_seed():
+    ids = np.arange(4000)
+    action = np.array(["lift", "push_left"])[ids % 2]
+    obj = np.array(["ball_small", "box_large"])[(ids // 2) % 2]
+    s0 = split_labels(ids, action, obj, 0.1, seed=0)
+    assert (s0 == "test").sum() == 400
+    for a in ("lift", "push_left"):
+        for o in ("ball_small", "box_large"):
+            assert ((s0 == "test") & (action == a) & (obj == o)).sum() == 100
+    assert (split_labels(ids, action, obj, 0.1, seed=1) != s0).any()
+    # strata too small for a tenth each still give round(0.1 * n) test rows, at most one each
+    small_obj = np.array([f"o{k % 12}" for k in range(48)])
+    few = split_labels(ids[:48], action[:48], small_obj, 0.1, seed=0)
+    assert (few == "test").sum() == 5
+    assert max(((few == "test") & (small_obj == o)).sum() for o in set(small_obj)) == 1
+    perm = np.random.default_rng(0).permutation(len(ids))
+    assert (split_labels(ids[perm], action[perm], obj[perm], 0.1, seed=0) == s0[perm]).all()
+
+
+# ------------------------------------------------------------------ bad input
+
+
+def _rewrite(src, dst, table_fn=lambda t: t, metadata=None):
+    table = pq.read_table(src)
+    table = table_fn(table)
+    meta = table.schema.metadata if metadata is None else metadata
+    pq.write_table(table.replace_schema_metadata(meta), dst)
+    return dst
+
+
+@pytest.mark.parametrize("case, message", [
+    ("missing_column", r"column 'range_after' missing"),
+    ("wrong_type", r"column 'object_mass' has type double"),
+    ("truncated", r"not a readable Parquet file"),
+    ("not_parquet", r"not a readable Parquet file"),
+    ("no_camera", r"no camera model"),
+    ("bad_action", r"column 'action' has values \['jump'\]"),
+    ("short_blob", r"column 'range_before', rows 0\.\.27"),
+    ("missing_file", r"does not exist"),
+])
+def test_bad_shard_is_named_and_nothing_is_written(case, message, shards, tmp_path):
+    bad = tmp_path / "1.parquet"
+    if case == "missing_column":
+        _rewrite(shards[1], bad, lambda t: t.drop_columns(["range_after"]))
+    elif case == "wrong_type":
+        _rewrite(shards[1], bad, lambda t: t.set_column(t.schema.get_field_index("object_mass"), "object_mass",
+                                                        t["object_mass"].cast(pa.float64())))
+    elif case == "truncated":
+        bad.write_bytes(Path(shards[1]).read_bytes()[:5000])
+    elif case == "not_parquet":
+        bad.write_text("interaction_id,action\n1,lift\n")
+    elif case == "no_camera":
+        _rewrite(shards[1], bad, metadata={b"other": b"x"})
+    elif case == "bad_action":
+        _rewrite(shards[1], bad, lambda t: t.set_column(t.schema.get_field_index("action"), "action",
+                                                        pa.array(["jump"] * t.num_rows)))
+    elif case == "short_blob":
+        _rewrite(shards[1], bad, lambda t: t.set_column(t.schema.get_field_index("range_before"), "range_before",
+                                                        pa.array([b"\x00" * 10] * t.num_rows, pa.binary())))
+    out = tmp_path / "features.parquet"
+    out.write_text("previous")
+    with pytest.raises(ShardError, match=message) as info:
+        featurize_shards([shards[0], bad], out, PerceptionParams(), 0.1, 0)
+    assert str(bad) in str(info.value)
+    assert out.read_text() == "previous"  # an earlier result survives a failed run
+    assert not list(tmp_path.glob(".features.parquet.*"))
+
+
+def test_a_bad_last_shard_fails_before_the_first_is_featurized(shards, tmp_path, monkeypatch):
+    import aff.perception.featurize_shards as stage
+    calls = []
+    monkeypatch.setattr(stage, "_featurize_shard", lambda *a: calls.append(a))
+    bad = tmp_path / "bad.parquet"
+    bad.write_bytes(b"PAR1 not really")
+    with pytest.raises(ShardError, match="bad.parquet"):
+        featurize_shards([shards[0], bad], tmp_path / "f.parquet", PerceptionParams(), 0.1, 0)
+    assert calls == []
+
+
+def test_duplicate_interaction_ids_are_refused(shards, tmp_path):
+    with pytest.raises(ShardError, match="interaction_id 0 occurs more than once"):
+        featurize_shards([shards[0], shards[0]], tmp_path / "f.parquet", PerceptionParams(), 0.1, 0)
+
+
+# ------------------------------------------------------------------ the Hydra app
+
+
+def test_hydra_app_featurizes_the_configured_shards(shards, tmp_path):
+    exp = tmp_path / "results" / "smoke"
+    (exp / "shards").mkdir(parents=True)
+    for i, s in enumerate(shards):
+        (exp / "shards" / f"{i}.parquet").write_bytes(Path(s).read_bytes())
+    cmd = [sys.executable, "-m", "aff.apps.featurize", "experiment=smoke", f"paths.results={tmp_path / 'results'}",
+           "perception.n_bins=9", "perception.test_fraction=0.5", f"hydra.run.dir={tmp_path / 'hydra'}"]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    table = pq.read_table(exp / "features.parquet")
+    assert table.num_rows == 2 * N_PER_SHARD
+    assert [c for c in table.schema.names if c.startswith("init_")] == columns("init", 9)
+    bad = subprocess.run(cmd[:-1] + ["perception.median_size=4"], cwd=ROOT, capture_output=True, text=True)
+    assert bad.returncode != 0 and "perception.median_size" in bad.stderr
+
+
+def test_feature_figures_are_written(features, tmp_path):
+    from aff.apps.feature_figures import plot_feature_figures
+    path = tmp_path / "features.parquet"
+    pq.write_table(features, path)
+    written = plot_feature_figures(path, tmp_path / "figures")
+    assert [p.name for p in written] == ["features_cylinder.png", "features_by_object.png"]
+    for p in written:
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
+    no_cylinder = features.filter(pa.compute.invert(pa.compute.starts_with(features["object_type"], "cylinder")))
+    pq.write_table(no_cylinder, path)
+    with pytest.raises(ValueError, match="no cylinder"):
+        plot_feature_figures(path, tmp_path / "figures")
