@@ -1,11 +1,14 @@
 """Simulator throughput: interactions/s per core, split into physics, camera, writing;
-bytes per interaction on disk; peak memory of the process.
+bytes per interaction on disk; peak memory of the process. Other jobs share the cores,
+so it prints the load average and the process's CPU time too: interactions per CPU second
+is the per-core figure that does not depend on the load.
 
     .venv/bin/python benchmarks/bench_sim.py [n_interactions]
 """
 
 from __future__ import annotations
 
+import os
 import resource
 import sys
 import tempfile
@@ -20,14 +23,16 @@ def main(n: int) -> None:
     cfg = compose("smoke", [f"sim.interactions_per_shard={n}"])
     timings = ShardTimings()
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
+        load = os.getloadavg()[0]
+        t0, c0 = time.perf_counter(), time.process_time()
         path = simulate_shard(cfg, 0, Path(tmp), timings)
-        total = time.perf_counter() - t0
+        total, cpu = time.perf_counter() - t0, time.process_time() - c0
         size = path.stat().st_size
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     per = {k: getattr(timings, k) / n * 1e3 for k in ("physics", "camera", "writing")}
     print(f"interactions: {n}, wall {total:.1f} s (incl. world set-up), cpu-bound single process")
-    print(f"interactions/s: {n / total:.1f}")
+    print(f"load average (1 min) at start: {load:.2f} on {os.cpu_count()} cores")
+    print(f"interactions/s: {n / total:.1f} wall, {n / cpu:.1f} per CPU second")
     print("ms per interaction: " + ", ".join(f"{k} {v:.1f}" for k, v in per.items()))
     print(f"bytes per interaction: {size / n:,.0f}  ->  {size / n * 1000 / 1e6:.1f} MB per 1000, "
           f"{size / n * 42000 / 1e9:.2f} GB at paper scale (42,000)")

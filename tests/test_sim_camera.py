@@ -51,11 +51,30 @@ def test_ray_cast_matches_geometry(scene):
     expected, on_box = _expected(scene)
     got = scene.camera.cast_rays()
     assert on_box.sum() > 200                      # the box is well inside the view
-    np.testing.assert_array_equal(np.isnan(got), np.isnan(expected))
-    err = np.abs(got - expected)[~np.isnan(got)]
     # Bullet rounds box edges by its collision margin: the few rays that graze an edge
-    # hit the next surface instead
-    assert np.mean(err < 1e-4) > 0.995
+    # hit the next surface instead, or (at the table's outer edges) nothing
+    missed = np.isnan(got) != np.isnan(expected)
+    T = scene.camera.model.transform
+    hits = T[:3, 3] + (scene.camera.model.ray_directions() @ T[:3, :3].T)[missed] * expected[missed, None]
+    assert _near_an_edge(scene, hits).all()
+    assert missed.mean() < 1e-3
+    err = np.abs(got - expected)[~np.isnan(got) & ~missed]
+    # and Bullet's ray test against a convex box is exact only to a fraction of a
+    # millimetre in z, which a ray at a grazing angle stretches along its length
+    assert np.mean(err < 1e-4) > 0.98
+    assert np.quantile(err, 0.995) < 2e-3
+
+
+def _near_an_edge(scene, points):
+    """Whether each (N, 3) point lies within 2 mm of an edge of the table slab or the box."""
+    t = scene.cfg["table"]
+    boxes = [(np.array([t["x_min"], t["y_min"], -t["thickness"]]), np.array([t["x_max"], t["y_max"], 0.0])),
+             (BOX_CENTRE - BOX_SIZE / 2, BOX_CENTRE + BOX_SIZE / 2)]
+    near = np.zeros(len(points), dtype=bool)
+    for lo, hi in boxes:
+        on_faces = (np.abs(points - lo) < 2e-3) | (np.abs(points - hi) < 2e-3)   # (N, 3)
+        near |= on_faces.sum(axis=1) >= 2       # on two faces at once: on an edge
+    return near
 
 
 def test_depth_buffer_matches_geometry(scene):
@@ -89,7 +108,14 @@ def test_ranges_back_to_points_land_on_the_table(scene):
     T = model.transform
     pts = (model.ray_directions() * got[..., None]) @ T[:3, :3].T + T[:3, 3]
     table_px = ~on_box & ~np.isnan(got) & ~np.isnan(expected)
-    assert np.abs(pts[table_px][:, 2]).max() < 2e-3
+    # on the table top, or on one of its side faces (the camera looks from outside the table)
+    t = scene.cfg["table"]
+    p = pts[table_px]
+    on_top = np.abs(p[:, 2]) < 2e-3
+    on_side = ((np.abs(p[:, 0] - t["x_min"]) < 2e-3) | (np.abs(p[:, 0] - t["x_max"]) < 2e-3)
+               | (np.abs(p[:, 1] - t["y_min"]) < 2e-3) | (np.abs(p[:, 1] - t["y_max"]) < 2e-3))
+    assert on_top.mean() > 0.95
+    assert (on_top | (on_side & (p[:, 2] > -t["thickness"] - 2e-3) & (p[:, 2] < 2e-3))).all()
     top = pts[on_box & ~np.isnan(got)]
     assert np.isclose(np.quantile(top[:, 2], 0.95), BOX_SIZE[2], atol=2e-3)
 

@@ -27,8 +27,9 @@ robot:
   # Panda base on the table top, facing +x
   base_x: -0.52
   base_y: 0.0
-  # joint angles of the retracted arm: folded up behind the camera, out of its view (rad)
-  retract_joints: [0.0, -1.76, 0.0, -3.0, 0.0, 1.4, 0.785]
+  # joint angles of the retracted arm: folded up over its base with the hand tipped up and
+  # back, out of the camera's view (rad; tests/test_sim_camera.py checks it)
+  retract_joints: [0.0, -1.76, 0.0, -3.0, 0.0, 2.2, 0.785]
   max_joint_force: 200.0
   finger_force: 40.0
 
@@ -67,13 +68,21 @@ camera:
   width: 176
   height: 144
   angular_resolution_deg: 0.23
-  # camera centre (above the robot, in front of its base) and the point it looks at, table frame
-  position: [-0.40, 0.0, 0.75]
-  target: [0.02, 0.0, 0.0]
+  # Camera centre and the point it looks at, table frame: on the robot's side of the table,
+  # behind and to the right of the workspace, along the lift's back-right approach
+  # diagonal, 28 deg above the table, 1.24 m from the target. From there the arm, which
+  # reaches in from its base at y = 0, and the hand's palm, above the object, do not hide a
+  # lifted object (its fingers sit left and right of it in the image), and the region
+  # x -0.17..0.27, y -0.28..0.28, z 0..0.22 (every spawn place, pushed 0.1 m, and a lifted
+  # small object) lies at least 6 pixels inside the image.
+  position: [-0.73, -0.77, 0.63]
+  target: [0.04, 0.0, 0.05]
   near: 0.1
   far: 3.0
   # Zero-mean Gaussian range noise; the paper's variance 0.2, read as cm^2 (sigma = 4.5 mm).
   noise_variance_cm2: 0.2
 
-# zstd level for the shard's Parquet file (range images dominate its size)
-compression_level: 9
+# zstd level for the shard's Parquet file (range images dominate its size). Level 3 writes
+# in half the time of level 9 for 4 % more bytes (23.6 kB per interaction, 1.0 GB at paper
+# scale; benchmarks/bench_sim.py).
+compression_level: 3

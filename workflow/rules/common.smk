@@ -31,7 +31,7 @@ def app(stage, *overrides):
 
 
 def section_hash(*sections):
-    """Hash of the config sections a rule depends on: a change reruns the rule."""
+    """Hash of the config sections a job depends on; a change reruns the job."""
     return aff.config.config_hash(CFG, sections)
 
 

@@ -13,3 +13,19 @@ rule featurize:
         "../envs/aff.yaml"
     shell:
         app("featurize", f"hydra.run.dir={EXP_DIR}/hydra/featurize") + " > {log} 2>&1"
+
+
+rule feature_figures:
+    """The paper's Fig. 4: one cylinder's 43 features, and the mean of each object type."""
+    input:
+        f"{EXP_DIR}/features.parquet",
+    output:
+        f"{EXP_DIR}/figures/features_cylinder.png",
+        f"{EXP_DIR}/figures/features_by_object.png",
+    log:
+        f"{LOGS}/feature_figures.log",
+    threads: 1
+    conda:
+        "../envs/aff.yaml"
+    shell:
+        app("feature_figures", f"hydra.run.dir={EXP_DIR}/hydra/feature_figures") + " > {log} 2>&1"
