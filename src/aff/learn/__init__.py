@@ -1,0 +1,19 @@
+"""Learning (paper sections 3 and 4.2): autoencoder, object and effect categories,
+the Bayesian network O -> E <- A, and the SVM baselines of [29].
+
+Public API, by module (each module's docstring has the details):
+
+- ``aff.learn.bayesnet``: ``AffordanceNetwork(object_k, effect_k, estimator=..., ...)``
+  with ``fit(df)``, ``query(target, evidence) -> ndarray``, ``cardinality``,
+  ``save(path)``, ``AffordanceNetwork.load(path)``, ``to_pgmpy()``; ``VARIABLES``.
+- ``aff.learn.svm``: ``BASELINES`` (name -> :class:`Baseline`), ``baseline_xy(name,
+  features_df, categories_df) -> (X, y)``, ``BaselineSVM``, ``save_baseline``,
+  ``load_baseline``.
+- ``aff.learn.autoencoder``: ``layer_widths``, ``AutoencoderEmbedding`` (fit /
+  transform / reconstruct / save / load).
+- ``aff.learn.categories``: effect and object K-means, ``load_model``.
+- ``aff.learn.inputs``: ``read_features`` (checks the features contract), ``train_mask``.
+- ``aff.learn.layout``: where every stage writes (``effects_dir``, ``autoencoder_dir``,
+  ``svm_dir``, ``point_dir`` and the file names inside them).
+- ``aff.learn.stages``: the four stage functions the Hydra apps call.
+"""

@@ -1,0 +1,138 @@
+"""The SVM baselines of [29] (paper section 4.3 and Table 4).
+
+``BASELINES`` maps each baseline's name to its inputs and target:
+
+==============================  ===========================  =================
+name                            inputs                       target
+==============================  ===========================  =================
+``effect_from_object_action``   object + action              effect_category
+``object_from_effect_action``   effect + action              object_category
+``action_from_object_effect``   object + effect              action
+``effect_from_action``          action                       effect_category
+``effect_from_object``          object                       effect_category
+==============================  ===========================  =================
+
+where *object* = all ``init_*`` features (43), *effect* = all ``effect_*`` features (43),
+*action* = one-hot over ``aff.data.shards.ACTIONS`` (4 columns, that order), and *action*
+as a target is its index 0..3 in that order. ``baseline_xy(name, features_df,
+categories_df)`` assembles (X, y) for any rows, in ``features_df`` row order, so that
+training and evaluation build inputs identically; ``categories_df`` (``interaction_id``,
+``effect_category`` and, for ``object_from_effect_action``, ``object_category``) is
+matched on ``interaction_id``.
+
+``BaselineSVM`` standardises the inputs (statistics of the fitted rows) and trains an exact
+scikit-learn ``SVC`` on a stratified subsample of at most ``max_train_rows`` rows (exact
+RBF SVC on all ~38,000 paper-scale rows takes 10 s to 4 min per model here;
+``benchmarks/bench_svm.py`` prints time and test accuracy of both). Models are persisted with
+joblib (``save_baseline`` / ``load_baseline``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import joblib
+import numpy as np
+import pandas as pd
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.model_selection import train_test_split
+from sklearn.preprocessing import StandardScaler
+from sklearn.svm import SVC
+
+from aff.data.atomic import atomic_path
+from aff.data.shards import ACTIONS
+from aff.learn.inputs import action_index, effect_columns, object_columns
+
+
+@dataclass(frozen=True)
+class Baseline:
+    inputs: tuple[str, ...]  # blocks among "object", "effect", "action"
+    target: str  # "effect_category", "object_category" or "action"
+
+
+BASELINES = {
+    "effect_from_object_action": Baseline(("object", "action"), "effect_category"),
+    "object_from_effect_action": Baseline(("effect", "action"), "object_category"),
+    "action_from_object_effect": Baseline(("object", "effect"), "action"),
+    "effect_from_action": Baseline(("action",), "effect_category"),
+    "effect_from_object": Baseline(("object",), "effect_category"),
+}
+
+
+def one_hot_actions(df: pd.DataFrame) -> np.ndarray:
+    """(n, 4) one-hot of ``df.action`` in ``ACTIONS`` order."""
+    return np.eye(len(ACTIONS))[action_index(df)]
+
+
+def baseline_xy(name: str, features_df: pd.DataFrame,
+                categories_df: pd.DataFrame | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Inputs and targets of baseline ``name`` for the rows of ``features_df``."""
+    if name not in BASELINES:
+        raise ValueError(f"SVM baseline {name!r} unknown; expected one of {list(BASELINES)}")
+    spec = BASELINES[name]
+    blocks = {
+        "object": lambda: features_df[object_columns(features_df)].to_numpy(dtype=np.float64),
+        "effect": lambda: features_df[effect_columns(features_df)].to_numpy(dtype=np.float64),
+        "action": lambda: one_hot_actions(features_df),
+    }
+    X = np.hstack([blocks[b]() for b in spec.inputs])
+    if spec.target == "action":
+        return X, action_index(features_df)
+    if categories_df is None or spec.target not in categories_df.columns:
+        raise ValueError(f"SVM baseline {name!r} needs a categories table with column {spec.target!r}")
+    y = categories_df.set_index("interaction_id")[spec.target].reindex(features_df["interaction_id"])
+    if y.isna().any():
+        missing = features_df["interaction_id"].to_numpy()[y.isna().to_numpy()]
+        raise ValueError(f"SVM baseline {name!r}: no {spec.target} for interaction_id {missing[0]} "
+                         f"({len(missing)} rows missing from the categories table)")
+    return X, y.to_numpy(dtype=np.int64)
+
+
+class BaselineSVM(ClassifierMixin, BaseEstimator):
+    """Standardised inputs + exact ``SVC``, trained on at most ``max_train_rows`` rows.
+
+    Exact RBF SVC costs about quadratic time in the rows, so by default it is trained on a stratified random subsample of the rows
+    (``max_train_rows``; ``None`` = all of them); ``benchmarks/bench_svm.py`` measures
+    its test accuracy against SVC on every row. The scaler sees every row.
+    """
+
+    def __init__(self, kernel: str = "rbf", C: float = 1.0, gamma: float | str = "scale",
+                 max_train_rows: int | None = 16000, random_state: int = 0):
+        self.kernel = kernel
+        self.C = C
+        self.gamma = gamma
+        self.max_train_rows = max_train_rows
+        self.random_state = random_state
+
+    def fit(self, X: np.ndarray, y: np.ndarray) -> "BaselineSVM":
+        X, y = np.asarray(X, dtype=np.float64), np.asarray(y)
+        self.scaler_ = StandardScaler().fit(X)
+        Xs = self.scaler_.transform(X)
+        if self.max_train_rows is not None and len(X) > self.max_train_rows:
+            # stratified, so that rare categories keep their share of the subsample
+            classes, counts = np.unique(y, return_counts=True)
+            stratify = y if counts.min() >= 2 else None
+            Xs, _, y, _ = train_test_split(Xs, y, train_size=self.max_train_rows, stratify=stratify,
+                                           random_state=self.random_state)
+        # kernel cache of 1 GB (default 200 MB): fewer kernel recomputations on ~10^4 rows
+        self.svc_ = SVC(kernel=self.kernel, C=self.C, gamma=self.gamma, cache_size=1000,
+                        random_state=self.random_state).fit(Xs, y)
+        self.classes_ = self.svc_.classes_
+        return self
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        return self.svc_.predict(self.scaler_.transform(np.asarray(X, dtype=np.float64)))
+
+
+def save_baseline(model: BaselineSVM, path: str | os.PathLike) -> None:
+    with atomic_path(path) as tmp:
+        joblib.dump(model, tmp)
+
+
+def load_baseline(path: str | os.PathLike) -> BaselineSVM:
+    """A baseline written by :func:`save_baseline` (joblib: only load trusted files)."""
+    model = joblib.load(path)
+    if not isinstance(model, BaselineSVM):
+        raise ValueError(f"{path}: not a BaselineSVM (found {type(model).__name__})")
+    return model
