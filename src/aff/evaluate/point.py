@@ -1,0 +1,215 @@
+"""Evaluate one sweep point on the test split: read what learning wrote, ask the network
+and the SVMs every question, write the tables, ``metrics.json`` and the figures.
+
+Layout of the point folder ``<exp>/sweep/object_k~K/bottleneck~B/`` after this stage::
+
+    tables/<name>.csv   Tables 1-5, network scores, calibration, confusion matrices,
+                        cluster quality and contingency, effects per (object type, action)
+    figures/<name>.png  latent space (Fig. 5), effect prototypes, threshold curves,
+                        confusion matrices, p(e | o, a)
+    metrics.json        flat numbers (written last: its presence means the point is done)
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+from tqdm import tqdm
+
+from aff.data.atomic import write_text
+from aff.data.shards import ACTIONS
+from aff.evaluate import figures, metrics, queries, tables
+from aff.evaluate.files import FIGURES_DIR, METRICS_FILE, TABLES_DIR
+from aff.learn import layout
+from aff.learn.bayesnet import AffordanceNetwork
+from aff.learn.categories import load_model
+from aff.learn.inputs import action_index, effect_category_columns, object_columns, read_features
+from aff.learn.svm import baseline_xy, load_baseline
+
+PathLike = str | os.PathLike
+
+# question of the network -> the SVM baseline that answers it
+SVM_FOR = {
+    "effect": "effect_from_object_action",
+    "object": "object_from_effect_action",
+    "action": "action_from_object_effect",
+    "effect_from_action": "effect_from_action",
+    "effect_from_object": "effect_from_object",
+}
+
+
+@dataclass(frozen=True)
+class EvalSettings:
+    thresholds: tables.Thresholds
+    curve_points: int
+    calibration_bins: int
+    log_loss_eps: float
+    latent_views: Sequence[Sequence[float]]
+    max_plot_points: int
+    seed: int
+
+    @classmethod
+    def from_config(cls, eval_cfg: Mapping, seed: int) -> "EvalSettings":
+        return cls(tables.Thresholds(list(eval_cfg["thresholds"]), list(eval_cfg["tuple_thresholds"]),
+                                     list(eval_cfg["missing_thresholds"])),
+                   eval_cfg["curve_points"], eval_cfg["calibration_bins"], eval_cfg["log_loss_eps"],
+                   [list(v) for v in eval_cfg["latent_views"]], eval_cfg["max_plot_points"], seed)
+
+
+@dataclass(frozen=True)
+class PointInputs:
+    """Where learning left what one point needs."""
+
+    features: Path
+    point_dir: Path
+    svm_dir: Path
+    ae_dir: Path
+    space: str  # cluster.space: ae | pca | raw
+
+    @classmethod
+    def of(cls, features: PathLike, exp_dir: PathLike, object_k: int, bottleneck: int, space: str) -> "PointInputs":
+        return cls(Path(features), layout.point_dir(exp_dir, object_k, bottleneck), layout.svm_dir(exp_dir),
+                   layout.autoencoder_dir(exp_dir, bottleneck), space)
+
+    def required(self) -> list[Path]:
+        paths = [self.features, self.point_dir / layout.CATEGORIES, self.point_dir / layout.NETWORK]
+        paths += [(self.point_dir if name == "object_from_effect_action" else self.svm_dir) / layout.svm_file(name)
+                  for name in SVM_FOR.values()]
+        paths.append(self.ae_dir / layout.LATENT if self.space == "ae" else self.point_dir / layout.OBJECT_SPACE)
+        return paths
+
+    def check(self) -> None:
+        missing = [str(p) for p in self.required() if not p.is_file()]
+        if missing:
+            raise FileNotFoundError(f"evaluation inputs missing (run the learning stages first): {missing}")
+
+
+def _rows(inputs: PointInputs) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """All rows of the features (learning columns), their categories and their ground
+    truth, aligned row by row."""
+    features = read_features(inputs.features)
+    truth = pd.read_parquet(inputs.features, columns=["interaction_id", "object_type"])
+    categories = pd.read_parquet(inputs.point_dir / layout.CATEGORIES)
+    ids = features["interaction_id"]
+    if not ids.isin(categories["interaction_id"]).all():
+        raise ValueError(f"{inputs.point_dir / layout.CATEGORIES}: lacks rows of {inputs.features}; "
+                         "rerun the learning stage of this point")
+    if not (features["split"] == "test").any():
+        raise ValueError(f"{inputs.features}: no rows with split == 'test'; the tables need a test split")
+    categories = categories.drop(columns=["split"]).set_index("interaction_id").reindex(ids).reset_index()
+    truth = truth.set_index("interaction_id").reindex(ids).reset_index()
+    return features, categories, truth
+
+
+def _latent(inputs: PointInputs, features: pd.DataFrame) -> tuple[np.ndarray, str]:
+    if inputs.space == "ae":
+        latent = pd.read_parquet(inputs.ae_dir / layout.LATENT).set_index("interaction_id")
+        z_cols = [c for c in latent.columns if c.startswith("z_")]
+        return latent.reindex(features["interaction_id"])[z_cols].to_numpy(dtype=float), "autoencoder latent space"
+    model = load_model(inputs.point_dir / layout.OBJECT_SPACE)
+    return model.transform(features[object_columns(features)].to_numpy(dtype=float)), f"{inputs.space} object space"
+
+
+def ground_truth_tables(categories: pd.DataFrame, truth: pd.DataFrame, actions: np.ndarray) -> dict[str, pd.DataFrame]:
+    """What the paper could not measure: categories against the simulator's object types.
+
+    On every row, train and test: the categories never saw the types, so the train rows
+    are as fair a check as the test rows, and there are more of them.
+    """
+    quality = metrics.cluster_quality(categories["object_category"].to_numpy(), truth["object_type"].to_numpy())
+    quality["n_rows"] = float(len(categories))
+    contingency = pd.crosstab(categories["object_category"].rename("object_category"),
+                              truth["object_type"].rename("object_type"))
+    effects = pd.crosstab([truth["object_type"].rename("object_type"),
+                           pd.Series(np.asarray(ACTIONS)[actions], name="action")],
+                          categories["effect_category"].rename("effect_category"))
+    return {
+        "cluster_quality": pd.DataFrame([{"metric": k, "value": v} for k, v in quality.items()]),
+        "object_contingency": contingency.reset_index(),
+        "effects_by_type_action": effects.reset_index(),
+    }
+
+
+def evaluate_point(inputs: PointInputs, out_dir: PathLike, settings: EvalSettings) -> tuple[dict[str, float],
+                                                                                         dict[str, pd.DataFrame]]:
+    """Compute and write the point's tables and figures; return (metrics, tables).
+
+    ``metrics.json`` is *not* written here: the caller writes it (``write_metrics``) once
+    everything else, tracking included, has succeeded.
+    """
+    inputs.check()
+    out_dir = Path(out_dir)
+    progress = tqdm(total=4, desc=f"evaluate {inputs.point_dir.parent.name}/{inputs.point_dir.name}", file=sys.stderr)
+    all_features, all_categories, all_truth = _rows(inputs)
+    all_actions = action_index(all_features)
+    test = (all_features["split"] == "test").to_numpy()
+    features, categories = all_features[test].reset_index(drop=True), all_categories[test].reset_index(drop=True)
+    rows = {"object": categories["object_category"].to_numpy(np.int64), "action": all_actions[test],
+            "effect": categories["effect_category"].to_numpy(np.int64)}
+    network = AffordanceNetwork.load(inputs.point_dir / layout.NETWORK)
+    answers = queries.ask(network, rows)
+    tuples = queries.ask_tuples(network, rows)
+    progress.update()
+
+    svm = {}
+    for question, name in SVM_FOR.items():
+        folder = inputs.point_dir if name == "object_from_effect_action" else inputs.svm_dir
+        X, y = baseline_xy(name, features, categories)
+        svm[question] = (y, np.asarray(load_baseline(folder / layout.svm_file(name)).predict(X), dtype=np.int64))
+    progress.update()
+
+    point_tables = tables.point_tables(answers, tuples, svm, settings.thresholds, settings.calibration_bins,
+                                       settings.log_loss_eps)
+    point_tables.update(ground_truth_tables(all_categories, all_truth, all_actions))
+    for name, table in point_tables.items():
+        keep_index = name.startswith("confusion_")
+        write_text(table.to_csv(index=keep_index), out_dir / TABLES_DIR / f"{name}.csv")
+    flat = tables.flat_metrics(point_tables)
+    quality = point_tables["cluster_quality"].set_index("metric")["value"]
+    flat.update({f"object_{k}": float(v) for k, v in quality.items() if k != "n_rows"})
+    flat["n_test"] = float(len(features))
+    progress.update()
+
+    fig_dir = out_dir / FIGURES_DIR
+    # the figures describe the categories, so they show every row (subsampled), not only the test split
+    latent, space_name = _latent(inputs, all_features)
+    figures.latent_space(latent, all_categories["object_category"].to_numpy(), all_truth["object_type"].to_numpy(),
+                         settings.latent_views, fig_dir / "latent_space.png", settings.max_plot_points, settings.seed,
+                         space_name)
+    figures.effect_prototypes(all_features[effect_category_columns()], all_categories["effect_category"].to_numpy(),
+                              fig_dir / "effect_prototypes.png")
+    svm_accuracy = {q: metrics.accuracy(*svm[q]) for q in queries.FULL_QUESTIONS}
+    curve = np.linspace(0.0, 1.0, settings.curve_points, endpoint=False)
+    figures.threshold_curves(answers, svm_accuracy, curve, settings.thresholds.sets, fig_dir / "threshold_curves.png")
+    figures.confusion_matrices(point_tables, queries.FULL_QUESTIONS, fig_dir / "confusion_matrices.png", ACTIONS)
+    figures.effect_heatmap(queries.effect_table(network), ACTIONS, fig_dir / "p_effect_given_object_action.png")
+    progress.update()
+    progress.close()
+    return flat, point_tables
+
+
+def write_metrics(values: Mapping[str, float], out_dir: PathLike) -> Path:
+    path = Path(out_dir) / METRICS_FILE
+    write_text(json.dumps(dict(sorted(values.items())), indent=1, allow_nan=True), path)
+    return path
+
+
+def model_artifacts(inputs: PointInputs, exp_dir: PathLike) -> list[tuple[Path, str]]:
+    """(local path, MLflow artifact folder) of every model the point's numbers came from."""
+    files = [(inputs.point_dir / name, "models/point") for name in
+             (layout.NETWORK, layout.OBJECT_MODEL, layout.CATEGORIES, layout.CONFIG, layout.OBJECT_SPACE,
+              layout.svm_file("object_from_effect_action"))]
+    files += [(inputs.svm_dir / layout.svm_file(name), "models/svm") for name in SVM_FOR.values()
+              if name != "object_from_effect_action"]
+    effects = layout.effects_dir(exp_dir)
+    files += [(effects / layout.EFFECT_MODEL, "models/effects")]
+    if inputs.space == "ae":
+        files += [(inputs.ae_dir / name, "models/autoencoder") for name in (layout.AE_MODEL, layout.AE_LOSS)]
+    return [(p, a) for p, a in files if p.is_file()]
