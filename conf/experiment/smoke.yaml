@@ -5,3 +5,16 @@ exp_name: smoke
 sim:
   n_shards: 2
   interactions_per_shard: 24
+
+plan:
+  search_states: 10
+  episodes: 1
+
+# a 2 x 2 grid around the paper's point keeps the sweep (and its summary) in the smoke run
+sweep:
+  object_k: [5, 7]
+  bottleneck: [2, 3]
+
+eval:
+  curve_points: 21
+  latent_views: [[30, 45], [80, 0]]

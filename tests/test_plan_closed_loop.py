@@ -1,0 +1,82 @@
+"""Closed loop in PyBullet with a hand-built one-step model: plan, act, perceive, judge."""
+
+import numpy as np
+import pytest
+
+from aff.config import compose
+from aff.data.features import feature_names
+from aff.data.shards import ACTIONS
+from aff.plan.closed_loop import OUTCOMES, perceiver, run_episode
+from aff.plan.goals import FeatureLayout, Goal
+from aff.plan.model import NetworkModel
+
+LAYOUT = FeatureLayout(feature_names())
+
+
+def _shift(dx=0.0, dy=0.0):
+    e = np.zeros(len(LAYOUT.names))
+    for axis, d in (("x", dx), ("y", dy)):
+        e[[LAYOUT.names.index(f"{axis}_min"), LAYOUT.names.index(f"{axis}_max")]] = d
+    return e
+
+
+# effects: 0 left 10 cm, 1 right 10 cm, 2 farther 10 cm, 3 nothing; one object category
+PROTOTYPES = np.stack([_shift(dy=0.1), _shift(dy=-0.1), _shift(dx=0.1), _shift()])
+TABLE = np.array([[[0.9, 0.0, 0.0, 0.1],    # push_left
+                   [0.0, 0.9, 0.0, 0.1],    # push_right
+                   [0.0, 0.0, 0.9, 0.1],    # push_forward
+                   [0.0, 0.0, 0.0, 1.0]]])  # lift
+MODEL = NetworkModel(TABLE, lambda states: np.zeros(len(states), dtype=int), PROTOTYPES, ACTIONS)
+
+
+@pytest.fixture(scope="module")
+def world():
+    from aff.perception.object_features import ObjectFeaturizer
+    from aff.perception.params import PerceptionParams
+    from aff.sim.world import Scene
+
+    scene = Scene(compose("smoke").sim)
+    yield scene, ObjectFeaturizer(scene.camera.model, PerceptionParams())
+    scene.close()
+
+
+def _episode(world, goal, policy, seed, object_type="box_small", depth=2):
+    scene, featurize = world
+    rng = np.random.default_rng(seed)
+    scene.reset(object_type, rng)
+    before = scene.object_pose()
+    result = run_episode(scene, perceiver(scene, featurize, rng), goal, policy, MODEL, MODEL, depth=depth,
+                         threshold=0.15, replan=True, actions=ACTIONS,
+                         action_rng=np.random.default_rng(seed + 1))
+    return before, result
+
+
+@pytest.mark.parametrize("kind, axis, sign, action", [("left", 1, 1, "push_left"), ("right", 1, -1, "push_right")])
+def test_planned_push_moves_the_box_and_is_judged_a_success(world, kind, axis, sign, action):
+    before, result = _episode(world, Goal(kind, 0.06, LAYOUT), "network", seed=3)
+    assert result.actions[0] == action
+    assert result.plan_probability == pytest.approx(0.9)
+    assert result.predicted_success == pytest.approx(0.9)  # of the one-push plan, open loop
+    # ground truth agrees with the perceived judgement
+    moved = sign * (result.final_pose[axis] - before[axis])
+    assert result.success == (result.outcome == "reached")
+    assert result.success and moved > 0.05
+
+
+def test_unreachable_goal_is_no_plan_and_nothing_is_executed(world):
+    _, result = _episode(world, Goal("gone", 0.0, LAYOUT), "network", seed=4)
+    assert result.outcome == "no_plan" and result.actions == () and not result.success
+
+
+def test_random_policy_is_repeatable_and_bounded(world):
+    goal = Goal("farther", 0.06, LAYOUT)
+    _, a = _episode(world, goal, "random", seed=5, object_type="cylinder_small")
+    _, b = _episode(world, goal, "random", seed=5, object_type="cylinder_small")
+    assert (a.actions, a.outcome, a.final_pose) == (b.actions, b.outcome, b.final_pose)
+    assert a.outcome in OUTCOMES and 1 <= len(a.actions) <= 2
+    assert np.isnan(a.plan_probability)
+
+
+def test_unknown_policy(world):
+    with pytest.raises(ValueError, match="policy 'greedy' unknown"):
+        _episode(world, Goal("left", 0.06, LAYOUT), "greedy", seed=1)

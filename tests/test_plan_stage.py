@@ -1,0 +1,115 @@
+"""The planning stage end to end on a tiny simulated dataset: learn, search, closed loop."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from aff.config import compose
+from aff.data.features import columns
+from aff.data.shards import ACTIONS
+
+N_INTERACTIONS = 84
+OBJECTS = ("ball_small", "box_small", "cylinder_small", "box_large")
+
+
+def _simulated_features(cfg, path):
+    """A features file (the contract of aff.data.features) from the simulator and perception."""
+    from aff.perception.object_features import ObjectFeaturizer
+    from aff.perception.params import PerceptionParams
+    from aff.plan.closed_loop import perceiver
+    from aff.sim.world import Scene
+
+    scene = Scene(cfg.sim)
+    featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
+    init, final, acts, types = [], [], [], []
+    try:
+        for i in range(N_INTERACTIONS):
+            rng = np.random.default_rng(np.random.SeedSequence([99, i]))
+            action, object_type = ACTIONS[i % 4], OBJECTS[(i // 4) % len(OBJECTS)]
+            scene.reset(object_type, rng)
+            perceive = perceiver(scene, featurize, rng)
+            init.append(perceive())
+            scene.execute(action)
+            final.append(perceive())
+            acts.append(action)
+            types.append(object_type)
+    finally:
+        scene.close()
+    init, final = np.array(init), np.array(final)
+    df = pd.DataFrame({"interaction_id": np.arange(N_INTERACTIONS), "action": acts,
+                       "split": np.where(np.arange(N_INTERACTIONS) % 7 == 0, "test", "train")})
+    for state, values in (("init", init), ("final", final), ("effect", final - init)):
+        df = pd.concat([df, pd.DataFrame(values, columns=columns(state))], axis=1)
+    df["object_type"] = types
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    df.to_parquet(path)
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    from aff.learn import layout
+    from aff.learn.stages import learn_autoencoder, learn_effects, learn_point, learn_svms
+    from aff.plan.stage import run_planning
+
+    root = tmp_path_factory.mktemp("plan_stage")
+    cfg = compose("smoke", [f"paths.results={root}", "tracking.enabled=false", "ae.max_epochs=30",
+                            "cluster.object_k=4", "plan.object_k=4", "plan.bottleneck=3", "ae.bottleneck=3",
+                            "plan.search_states=6", "plan.episodes=2", "plan.depth=2",
+                            "plan.goals=[left,gone]", "plan.thresholds=[0.0,0.3]"])
+    exp = cfg.paths.exp_dir
+    _simulated_features(cfg, cfg.paths.features)
+    learn_effects(cfg.paths.features, layout.effects_dir(exp), cfg.cluster)
+    learn_autoencoder(cfg.paths.features, layout.autoencoder_dir(exp, 3), cfg.ae)
+    learn_svms(cfg.paths.features, layout.effects_dir(exp), layout.svm_dir(exp), cfg.svm)
+    learn_point(cfg.paths.features, layout.effects_dir(exp), layout.autoencoder_dir(exp, 3),
+                layout.point_dir(exp, 4, 3), cluster=cfg.cluster, bottleneck=3, bn=cfg.bn, svm=cfg.svm,
+                resolved_config="")
+    out = root / "smoke" / "planning"
+    run_planning(cfg, out)
+    return cfg, out
+
+
+def test_stage_writes_every_table(planned):
+    _, out = planned
+    assert {p.name for p in out.iterdir()} == {"search.csv", "episodes.csv", "closed_loop.csv", "planning.md"}
+    assert "## Planning with the learned affordances" in (out / "planning.md").read_text()
+
+
+def test_closed_loop_table_has_every_goal_and_policy(planned):
+    _, out = planned
+    summary = pd.read_csv(out / "closed_loop.csv")
+    assert list(summary["policy"]) == ["network", "svm", "random"] * 2
+    assert summary["goal"].str.split().str[0].tolist() == ["left"] * 3 + ["gone"] * 3
+    for rate in ("success_rate", "pose_success_rate"):
+        assert ((summary[rate] >= 0) & (summary[rate] <= 1)).all()
+    episodes = pd.read_csv(out / "episodes.csv")
+    assert len(episodes) == 2 * 2 * 3 and (episodes["steps"] <= 2).all()
+    # the three policies meet the same scenes
+    assert episodes.groupby(["goal", "episode"])["object_type"].nunique().eq(1).all()
+
+
+def test_planner_categorises_states_as_learning_did(planned):
+    from aff.learn import layout
+    from aff.learn.inputs import read_features
+    from aff.plan.learned import object_categorizer
+
+    cfg, _ = planned
+    df = read_features(cfg.paths.features)
+    learned = pd.read_parquet(layout.point_dir(cfg.paths.exp_dir, 4, 3) / layout.CATEGORIES)
+    categorize = object_categorizer(cfg.paths.exp_dir, 4, 3, "ae")
+    states = df[[c for c in df.columns if c.startswith("init_")]].to_numpy()
+    assert (categorize(states) == learned["object_category"].to_numpy()).all()
+
+
+def test_search_at_threshold_zero_matches_exhaustive(planned):
+    _, out = planned
+    search = pd.read_csv(out / "search.csv")
+    for goal, rows in search.groupby("goal"):
+        zero = rows[(rows["search"] == "network") & (rows["threshold"] == 0.0)].iloc[0]
+        full = rows[rows["search"] == "network exhaustive"].iloc[0]
+        assert zero["plan_found"] == full["plan_found"]
+        assert zero["plan_probability"] == pytest.approx(full["plan_probability"], nan_ok=True)
+        assert (rows.loc[rows["search"] == "network", "nodes_expanded"] <= full["nodes_expanded"]).all()
