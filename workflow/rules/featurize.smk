@@ -12,7 +12,7 @@ rule featurize:
     conda:
         "../envs/aff.yaml"
     shell:
-        app("featurize", f"hydra.run.dir={EXP_DIR}/hydra/featurize") + " > {log} 2>&1"
+        app("featurize", run_dir="featurize") + " > {log} 2>&1"
 
 
 rule feature_figures:
@@ -28,4 +28,4 @@ rule feature_figures:
     conda:
         "../envs/aff.yaml"
     shell:
-        app("feature_figures", f"hydra.run.dir={EXP_DIR}/hydra/feature_figures") + " > {log} 2>&1"
+        app("feature_figures", run_dir="feature_figures") + " > {log} 2>&1"

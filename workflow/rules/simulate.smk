@@ -14,7 +14,7 @@ rule simulate:
     conda:
         "../envs/aff.yaml"
     shell:
-        app("simulate", "sim.shard={wildcards.shard}", f"hydra.run.dir={EXP_DIR}/hydra/simulate/{{wildcards.shard}}") + " > {log} 2>&1"
+        app("simulate", "sim.shard={wildcards.shard}", run_dir=f"simulate/{{wildcards.shard}}") + " > {log} 2>&1"
 
 
 rule scene_figure:
@@ -29,4 +29,4 @@ rule scene_figure:
     conda:
         "../envs/aff.yaml"
     shell:
-        app("scene_figure", f"hydra.run.dir={EXP_DIR}/hydra/scene_figure") + " > {log} 2>&1"
+        app("scene_figure", run_dir="scene_figure") + " > {log} 2>&1"
