@@ -120,14 +120,16 @@ def test_a_second_run_has_nothing_to_do(smoke):
     assert "Nothing to be done" in dry.stdout + dry.stderr
 
 
-def test_a_lost_output_is_the_only_thing_rebuilt(smoke):
+def test_after_a_failed_point_a_rerun_does_only_what_is_missing(smoke):
     work, env = smoke
+    # what a point whose evaluation failed leaves: no metrics.json there, so no summary yet
     (work / "results/smoke/sweep/object_k~5/bottleneck~2" / eval_files.METRICS_FILE).unlink()
+    (work / "results/smoke" / eval_files.REPORT_FILE).unlink()
     dry = snakemake(work, "-n", "--config", "experiment=smoke", env=env)
     out = dry.stdout + dry.stderr
     assert dry.returncode == 0, out[-3000:]
     jobs = planned_jobs(out)
-    assert jobs.get("evaluate_point") == 1
+    assert jobs.get("evaluate_point") == 1 and jobs.get("summarize") == 1
     assert {"simulate", "featurize", "learn_autoencoder", "learn_point"}.isdisjoint(jobs)
 
 

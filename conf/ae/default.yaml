@@ -3,7 +3,7 @@
 # bottleneck; the decoder mirrors it. 43 features, bottleneck 3: 43-21-10-5-3-5-10-21-43.
 bottleneck: 3
 # hidden-layer activation; the bottleneck and output layers are linear
-activation: relu          # relu | tanh | elu | sigmoid
+activation: elu           # relu | tanh | elu | sigmoid (relu let the bottleneck-4 net die at paper scale, seed 0: val loss stuck at 1.0 = the mean)
 optimizer: adam           # adam | sgd
 lr: 0.001
 weight_decay: 0.0

@@ -153,8 +153,9 @@ def _logged_run(client, experiment_id: str, run_name: str, tags: Mapping[str, st
 
 def log_point(exp_name: str, point: str, params: Mapping[str, str], metrics: Mapping[str, float],
               tables: Mapping[str, pd.DataFrame], artifacts: Iterable[tuple[Path, str]] = (),
-              uri: str | None = None, artifact_location: str | None = None) -> str:
-    """Log one sweep point as a fresh run and delete its earlier runs; return the run id.
+              uri: str | None = None, artifact_location: str | None = None, role: str = "point") -> str:
+    """Log one sweep point (or, with another ``role``, one run of another stage, such as
+    planning) as a fresh run and delete its earlier runs; return the run id.
 
     ``log_table`` appends rows when a run logs a table name twice, so a rerun of a point
     never reuses a run: the new run is complete before the old ones go, and keeps their
@@ -162,8 +163,8 @@ def log_point(exp_name: str, point: str, params: Mapping[str, str], metrics: Map
     """
     uri = tracking_uri(uri)
     client, experiment_id = ensure_experiment(exp_name, uri, artifact_location or artifact_root(uri))
-    previous = _runs_with(client, experiment_id, **{ROLE_TAG: "point", POINT_TAG: point})
-    tags = {ROLE_TAG: "point", POINT_TAG: point}
+    previous = _runs_with(client, experiment_id, **{ROLE_TAG: role, POINT_TAG: point})
+    tags = {ROLE_TAG: role, POINT_TAG: point}
     parents = [r.data.tags[PARENT_TAG] for r in previous if PARENT_TAG in r.data.tags]
     if parents:
         tags[PARENT_TAG] = parents[0]

@@ -6,6 +6,8 @@ rule track_init:
         cfg=section_hash("tracking"),
     log:
         f"{LOGS}/track_init.log",
+    benchmark:
+        f"{EXP_DIR}/benchmarks/track_init.tsv"
     threads: 1
     conda:
         "../envs/aff.yaml"
@@ -52,6 +54,8 @@ rule summarize:
         cfg=section_hash("sweep", "eval", "svm", "tracking"),
     log:
         f"{LOGS}/summarize.log",
+    benchmark:
+        f"{EXP_DIR}/benchmarks/summarize.tsv"
     threads: 1
     conda:
         "../envs/aff.yaml"

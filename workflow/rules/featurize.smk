@@ -8,6 +8,8 @@ rule featurize:
         cfg=section_hash("seed", "perception"),
     log:
         f"{LOGS}/featurize.log",
+    benchmark:
+        f"{EXP_DIR}/benchmarks/featurize.tsv"
     threads: 1
     conda:
         "../envs/aff.yaml"
@@ -24,6 +26,8 @@ rule feature_figures:
         f"{EXP_DIR}/figures/features_by_object.png",
     log:
         f"{LOGS}/feature_figures.log",
+    benchmark:
+        f"{EXP_DIR}/benchmarks/feature_figures.tsv"
     threads: 1
     conda:
         "../envs/aff.yaml"

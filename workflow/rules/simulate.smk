@@ -6,6 +6,8 @@ rule simulate:
         cfg=section_hash("seed", "sim"),
     log:
         f"{LOGS}/simulate/{{shard}}.log",
+    benchmark:
+        f"{EXP_DIR}/benchmarks/simulate/{{shard}}.tsv"
     threads: 1
     resources:
         mem_mb=1024,
@@ -25,6 +27,8 @@ rule scene_figure:
         cfg=section_hash("seed", "sim"),
     log:
         f"{LOGS}/scene_figure.log",
+    benchmark:
+        f"{EXP_DIR}/benchmarks/scene_figure.tsv"
     threads: 1
     conda:
         "../envs/aff.yaml"

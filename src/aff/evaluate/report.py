@@ -200,8 +200,9 @@ def build_report(exp_name: str, exp_dir: str | os.PathLike, reference: tuple[int
         "", "Effect categories per (object type, action):", "", _markdown(t["effects_by_type_action"]), "",
         "## Sweep summary (object K x bottleneck)",
         "", _markdown(summary), "", *_sweep_words(summary), "",
-        "## Planning with the learned affordances, checked in the simulator",
-        "", planning.strip() if planning else "The planning stage has not run (python -m aff.apps.plan).", "",
+        # planning.md brings its own "## Planning ..." heading
+        planning.strip() if planning else "## Planning with the learned affordances\n\n"
+        "The planning stage has not run (python -m aff.apps.plan).", "",
         "## Figures",
         "", "- [one interaction: the scene and its range images](figures/scene.png)",
         "- [Fig. 4: one cylinder's features](figures/features_cylinder.png), "

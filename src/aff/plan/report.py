@@ -97,4 +97,4 @@ def log_to_mlflow(cfg, out_dir: str | Path, search: pd.DataFrame, summary: pd.Da
         track.flatten(aff_config.to_container(cfg)), metrics,
         {"planning_search": search, "planning_closed_loop": summary},
         [(out_dir / name, "planning") for name in ("search.csv", "closed_loop.csv", "episodes.csv")],
-        uri=uri, artifact_location=track.artifact_root(uri, cfg.tracking.artifact_root))
+        uri=uri, artifact_location=track.artifact_root(uri, cfg.tracking.artifact_root), role="planning")
