@@ -46,12 +46,17 @@ def _markdown(df: pd.DataFrame) -> str:
     cols = [str(c) for c in df.columns]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for row in df.itertuples(index=False):
-        cells = []
-        for v in row:
-            cells.append(f"{v:.4g}" if isinstance(v, float) and not math.isnan(v) else ("" if isinstance(v, float)
-                                                                                        else str(v)))
-        lines.append("| " + " | ".join(cells) + " |")
+        lines.append("| " + " | ".join(_cell(v) for v in row) + " |")
     return "\n".join(lines)
+
+
+def _cell(v) -> str:
+    if not isinstance(v, float):
+        return str(v)
+    if math.isnan(v):
+        return ""
+    # counts that share a float column with fractions (n_rows, tuples searched) stay whole
+    return f"{v:.0f}" if v.is_integer() and abs(v) >= 1000 else f"{v:.4g}"
 
 
 def _majority(confusion: pd.DataFrame) -> float:
