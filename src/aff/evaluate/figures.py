@@ -9,6 +9,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
@@ -52,6 +53,7 @@ def latent_space(latent: np.ndarray, clusters: np.ndarray, object_types: np.ndar
     xyz, how = _latent_3d(np.asarray(latent, dtype=float)[index])
     clusters, object_types = np.asarray(clusters)[index], np.asarray(object_types)[index]
     types = sorted(set(object_types))
+    order = np.random.default_rng(seed).permutation(len(index))
     fig = plt.figure(figsize=(4 * len(views), 8))
     cmap = plt.get_cmap("tab10")
     for col, (elev, azim) in enumerate(views):
@@ -59,13 +61,15 @@ def latent_space(latent: np.ndarray, clusters: np.ndarray, object_types: np.ndar
                 (clusters, sorted(set(clusters)), "object category"),
                 (np.array([types.index(t) for t in object_types]), types, "true object type"))):
             ax = fig.add_subplot(2, len(views), row * len(views) + col + 1, projection="3d")
-            for i, name in enumerate(names):
-                keep = labels == (i if row else name)
-                ax.scatter(*xyz[keep].T, s=3, color=cmap(i % 10), label=str(name), depthshade=False)
+            codes = labels if row else np.searchsorted(names, labels)
+            # one scatter in random order: drawn group by group, the last group would hide the others
+            ax.scatter(*xyz[order].T, s=3, c=[cmap(i % 10) for i in codes[order]], depthshade=False)
             ax.view_init(elev=elev, azim=azim)
             ax.set_title(f"{title}, view ({elev:g}, {azim:g})", fontsize=9)
             if col == len(views) - 1:
-                ax.legend(loc="center left", bbox_to_anchor=(1.05, 0.5), fontsize=7, markerscale=3)
+                handles = [Line2D([], [], ls="", marker="o", ms=4, color=cmap(i % 10), label=str(name))
+                           for i, name in enumerate(names)]
+                ax.legend(handles=handles, loc="center left", bbox_to_anchor=(1.05, 0.5), fontsize=7)
     fig.suptitle(f"Object categories in the {space_name} ({how}; {len(index)} rows)")
     _save(fig, path)
 
