@@ -60,7 +60,6 @@ SWEEP = Paramspace(
 )
 POINT_DIR = f"{EXP_DIR}/sweep/{SWEEP.wildcard_pattern}"
 POINT_DIRS = [f"{EXP_DIR}/sweep/{p}" for p in SWEEP.instance_patterns]
-BOTTLENECKS = sorted(set(CFG.sweep.bottleneck))
 USES_AUTOENCODER = CFG.cluster.space == "ae"
 
 
