@@ -15,7 +15,7 @@ import pyarrow as pa
 
 from aff.data import range_codec
 from aff.data.atomic import write_parquet
-from aff.data.camera_model import CameraModel
+from aff.data.camera_model import CameraModel, look_at
 from aff.data.shards import ACTIONS, OBJECT_TYPES, SHARD_SCHEMA, shard_metadata
 
 # like the simulator's default camera: behind the robot, looking down at the table
@@ -26,15 +26,8 @@ TARGET = (0.02, 0.0, 0.0)
 def look_at_camera(eye=EYE, target=TARGET, width: int = 176, height: int = 144,
                    model: str = "equiangular", angular_resolution_deg: float = 0.23) -> CameraModel:
     """A camera at ``eye`` looking at ``target`` (table frame), image x to the right."""
-    eye, target = np.asarray(eye, float), np.asarray(target, float)
-    z = (target - eye) / np.linalg.norm(target - eye)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, eye
     kw = dict(width=width, height=height, model=model, angular_resolution_deg=angular_resolution_deg,
-              T_table_camera=tuple(tuple(float(v) for v in row) for row in T))
+              T_table_camera=look_at(eye, target))
     if model == "pinhole":
         f = 1.0 / np.tan(np.radians(angular_resolution_deg))
         kw.update(fx=f, fy=f, cx=(width - 1) / 2, cy=(height - 1) / 2)

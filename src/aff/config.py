@@ -19,7 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
-# config group -> module whose ``validate(section, cfg)`` checks it
+# config group -> module whose ``validate(cfg)`` checks it
 _VALIDATORS = {
     "sim": "aff.sim.config",
     "perception": "aff.perception.config",
@@ -96,11 +96,7 @@ def validate(cfg: DictConfig) -> DictConfig:
     require(isinstance(cfg.get("exp_name"), str) and cfg.exp_name.isidentifier(), "exp_name",
             cfg.get("exp_name"), "a name made of letters, digits and underscores")
     require_int(cfg, "seed", minimum=0)
-    done = set()
-    for group, module in _VALIDATORS.items():
-        if module in done:
-            continue
-        done.add(module)
+    for module in dict.fromkeys(_VALIDATORS.values()):  # each module once, in order
         importlib.import_module(module).validate(cfg)
     return cfg
 

@@ -58,6 +58,12 @@ def artifact_root(uri: str, configured: str | None = None) -> str | None:
     return (db.parent / "mlartifacts").as_uri() if db is not None else None
 
 
+def configured_store(tracking: Mapping) -> tuple[str, str | None]:
+    """(store URI, artifact root) of the ``tracking`` config group."""
+    uri = tracking_uri(tracking["uri"])
+    return uri, artifact_root(uri, tracking["artifact_root"])
+
+
 @contextlib.contextmanager
 def _store_lock(uri: str) -> Iterator[None]:
     db = sqlite_path(uri)
@@ -163,8 +169,8 @@ def log_point(exp_name: str, point: str, params: Mapping[str, str], metrics: Map
     """
     uri = tracking_uri(uri)
     client, experiment_id = ensure_experiment(exp_name, uri, artifact_location or artifact_root(uri))
-    previous = _runs_with(client, experiment_id, **{ROLE_TAG: role, POINT_TAG: point})
     tags = {ROLE_TAG: role, POINT_TAG: point}
+    previous = _runs_with(client, experiment_id, **tags)
     parents = [r.data.tags[PARENT_TAG] for r in previous if PARENT_TAG in r.data.tags]
     if parents:
         tags[PARENT_TAG] = parents[0]

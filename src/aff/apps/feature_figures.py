@@ -46,8 +46,8 @@ def plot_feature_figures(features_path: str | os.PathLike, figures_dir: str | os
     ax.legend(handles=_legend(), loc="upper right")
     written = [_save(fig, figures_dir / "features_cylinder.png")]
 
-    present = [t for t in OBJECT_TYPES if t in set(df.object_type)]
     means = df.groupby("object_type")[init].mean()
+    present = [t for t in OBJECT_TYPES if t in means.index]
     fig, axes = plt.subplots(len(present), 1, figsize=(12, 2.2 * len(present)), sharex=True, squeeze=False)
     for ax, obj in zip(axes[:, 0], present):
         _bars(ax, names, means.loc[obj].to_numpy(float))

@@ -20,10 +20,9 @@ def main(cfg: DictConfig) -> None:
     aff.config.validate(cfg)
     from aff import track
 
-    uri = track.tracking_uri(cfg.tracking.uri)
+    uri, root = track.configured_store(cfg.tracking)
     command = [sys.executable, "-m", "mlflow", "server", "--backend-store-uri", uri,
                "--host", cfg.tracking.ui_host, "--port", str(cfg.tracking.ui_port), "--workers", "1"]
-    root = track.artifact_root(uri, cfg.tracking.artifact_root)
     if root is not None:
         command += ["--default-artifact-root", root]
     print(f"MLflow UI on http://{cfg.tracking.ui_host}:{cfg.tracking.ui_port} over {uri}", file=sys.stderr, flush=True)

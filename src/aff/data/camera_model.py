@@ -30,6 +30,20 @@ import numpy as np
 MODELS = ("equiangular", "pinhole")
 
 
+def look_at(eye, target) -> tuple[tuple[float, ...], ...]:
+    """``T_table_camera`` of a camera at ``eye`` looking at ``target`` (table frame), its
+    image x to the right and y down (``target`` not straight below or above ``eye``)."""
+    eye = np.asarray(eye, dtype=float)
+    z = np.asarray(target, dtype=float) - eye
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])      # camera right
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)                     # camera down
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, eye
+    return tuple(tuple(float(v) for v in row) for row in T)
+
+
 @dataclass(frozen=True)
 class CameraModel:
     width: int

@@ -50,10 +50,7 @@ def decode_units(blob: bytes, camera: CameraModel) -> np.ndarray:
 
 def decode(blob: bytes, camera: CameraModel) -> np.ndarray:
     """Bytes -> (H, W) float32 range in metres, NaN where the ray hit nothing."""
-    units = decode_units(blob, camera)
-    out = units.astype(np.float32) * np.float32(camera.range_unit_m)
-    out[units == camera.invalid_value] = np.nan
-    return out
+    return _metres(decode_units(blob, camera), camera)
 
 
 def decode_many(blobs: list[bytes], camera: CameraModel) -> np.ndarray:
@@ -63,7 +60,11 @@ def decode_many(blobs: list[bytes], camera: CameraModel) -> np.ndarray:
     if bad:
         raise ValueError(f"range blob {bad[0]} has {len(blobs[bad[0]])} bytes, expected {expected}")
     delta = np.frombuffer(b"".join(blobs), dtype="<u2").reshape(len(blobs), camera.height, camera.width)
-    units = np.cumsum(delta, axis=2, dtype=np.uint16)
+    return _metres(np.cumsum(delta, axis=2, dtype=np.uint16), camera)
+
+
+def _metres(units: np.ndarray, camera: CameraModel) -> np.ndarray:
+    """uint16 range units -> float32 metres, NaN where ``camera.invalid_value``."""
     out = units.astype(np.float32) * np.float32(camera.range_unit_m)
     out[units == camera.invalid_value] = np.nan
     return out

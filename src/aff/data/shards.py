@@ -65,7 +65,11 @@ def shard_metadata(camera: CameraModel, config_hash: str, versions: dict[str, st
 
 def read_camera(path: str | os.PathLike) -> CameraModel:
     """The camera model stored in a shard's metadata (clear error if missing or bad)."""
-    meta = _open(path).schema_arrow.metadata or {}
+    return _camera(_open(path), path)
+
+
+def _camera(pf: pq.ParquetFile, path: str | os.PathLike) -> CameraModel:
+    meta = pf.schema_arrow.metadata or {}
     if META_CAMERA not in meta:
         raise ShardError(f"{path}: no camera model in the Parquet metadata (key {META_CAMERA.decode()!r})")
     try:
@@ -78,15 +82,16 @@ def validate_shard(path: str | os.PathLike, columns: list[str] | None = None) ->
     """Check one shard without reading its data: a Parquet file whose contract columns
     (or just ``columns``) are present with their types, and a camera model in its
     metadata. Returns the camera model."""
-    _check_schema(_open(path), path, columns)
-    return read_camera(path)
+    pf = _open(path)
+    _check_schema(pf, path, columns)
+    return _camera(pf, path)
 
 
 def read_shard(path: str | os.PathLike, columns: list[str] | None = None) -> tuple[pa.Table, CameraModel]:
     """Read and validate one shard: every contract column present with its type."""
     pf = _open(path)
     _check_schema(pf, path, columns)
-    camera = read_camera(path)
+    camera = _camera(pf, path)
     try:
         table = pf.read(columns=columns)
     except (OSError, pa.ArrowException) as exc:

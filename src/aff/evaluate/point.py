@@ -78,10 +78,13 @@ class PointInputs:
         return cls(Path(features), layout.point_dir(exp_dir, object_k, bottleneck), layout.svm_dir(exp_dir),
                    layout.autoencoder_dir(exp_dir, bottleneck), space)
 
+    def svm_path(self, name: str) -> Path:
+        """The shared baselines are in ``svm_dir``, the one that needs object categories in ``point_dir``."""
+        return (self.svm_dir if name in layout.SHARED_BASELINES else self.point_dir) / layout.svm_file(name)
+
     def required(self) -> list[Path]:
         paths = [self.features, self.point_dir / layout.CATEGORIES, self.point_dir / layout.NETWORK]
-        paths += [(self.point_dir if name == "object_from_effect_action" else self.svm_dir) / layout.svm_file(name)
-                  for name in SVM_FOR.values()]
+        paths += [self.svm_path(name) for name in SVM_FOR.values()]
         paths.append(self.ae_dir / layout.LATENT if self.space == "ae" else self.point_dir / layout.OBJECT_SPACE)
         return paths
 
@@ -160,9 +163,8 @@ def evaluate_point(inputs: PointInputs, out_dir: PathLike, settings: EvalSetting
 
     svm = {}
     for question, name in SVM_FOR.items():
-        folder = inputs.point_dir if name == "object_from_effect_action" else inputs.svm_dir
         X, y = baseline_xy(name, features, categories)
-        svm[question] = (y, np.asarray(load_baseline(folder / layout.svm_file(name)).predict(X), dtype=np.int64))
+        svm[question] = (y, np.asarray(load_baseline(inputs.svm_path(name)).predict(X), dtype=np.int64))
     progress.update()
 
     point_tables = tables.point_tables(answers, tuples, svm, settings.thresholds, settings.calibration_bins,
@@ -206,8 +208,7 @@ def model_artifacts(inputs: PointInputs, exp_dir: PathLike) -> list[tuple[Path, 
     files = [(inputs.point_dir / name, "models/point") for name in
              (layout.NETWORK, layout.OBJECT_MODEL, layout.CATEGORIES, layout.CONFIG, layout.OBJECT_SPACE,
               layout.svm_file("object_from_effect_action"))]
-    files += [(inputs.svm_dir / layout.svm_file(name), "models/svm") for name in SVM_FOR.values()
-              if name != "object_from_effect_action"]
+    files += [(inputs.svm_path(name), "models/svm") for name in layout.SHARED_BASELINES]
     effects = layout.effects_dir(exp_dir)
     files += [(effects / layout.EFFECT_MODEL, "models/effects")]
     if inputs.space == "ae":

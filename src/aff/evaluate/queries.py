@@ -17,7 +17,7 @@ from typing import Mapping
 
 import numpy as np
 
-VARIABLES = ("object", "action", "effect")
+from aff.learn.bayesnet import VARIABLES
 
 # name -> (target, evidence variables); Table 1 and 2 ask the first three, Tables 4 and 5 the last two.
 QUESTIONS = {

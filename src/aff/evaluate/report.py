@@ -17,7 +17,9 @@ import pandas as pd
 
 from aff.evaluate import paper_numbers as paper
 from aff.evaluate.files import FIGURES, FIGURES_DIR, TABLES_DIR
+from aff.evaluate.queries import FULL_QUESTIONS
 from aff.learn import layout
+
 
 def read_tables(point_dir: str | os.PathLike) -> dict[str, pd.DataFrame]:
     folder = Path(point_dir) / TABLES_DIR
@@ -68,7 +70,7 @@ def _majority(confusion: pd.DataFrame) -> float:
 def _table1(t: Mapping[str, pd.DataFrame], n: int) -> tuple[str, list[str]]:
     t1 = t["table1_argmax"].set_index("prediction")
     rows, notes = [], []
-    for q in ("effect", "object", "action"):
+    for q in FULL_QUESTIONS:
         ours_bn, ours_svm = t1.loc[q, "bn_accuracy"], t1.loc[q, "svm_accuracy"]
         chance = _majority(t[f"confusion_bn_{q}"])
         rows.append({"prediction": q, "paper SVM": _pct(paper.TABLE1["svm"][q]), "paper network": _pct(paper.TABLE1["bn"][q]),
@@ -88,16 +90,16 @@ def _table2(t: Mapping[str, pd.DataFrame]) -> str:
     t2 = t["table2_threshold_sets"]
     rows = []
     svm = t2[t2["method"] == "svm"].set_index("prediction")
-    rows.append({"row": "SVM", **{f"{q} (paper)": _pct(paper.TABLE2_SVM[q]) for q in ("effect", "object", "action")},
-                 **{f"{q} (ours)": _pct(svm.loc[q, "hit_rate"]) for q in ("effect", "object", "action")}})
+    rows.append({"row": "SVM", **{f"{q} (paper)": _pct(paper.TABLE2_SVM[q]) for q in FULL_QUESTIONS},
+                 **{f"{q} (ours)": _pct(svm.loc[q, "hit_rate"]) for q in FULL_QUESTIONS}})
     bn = t2[t2["method"] == "bn"]
     for threshold, part in bn.groupby("threshold", sort=False):
         part = part.set_index("prediction")
         ref = paper.TABLE2_BN.get(round(float(threshold), 4), {})
         row = {"row": f"p(x) > {threshold:g}"}
-        row.update({f"{q} (paper)": _pct(ref.get(q, float("nan"))) for q in ("effect", "object", "action")})
+        row.update({f"{q} (paper)": _pct(ref.get(q, float("nan"))) for q in FULL_QUESTIONS})
         row.update({f"{q} (ours)": f"{_pct(part.loc[q, 'hit_rate'])}, set {part.loc[q, 'mean_set_size']:.2f}"
-                    f"/{int(part.loc[q, 'n_states'])}" for q in ("effect", "object", "action")})
+                    f"/{int(part.loc[q, 'n_states'])}" for q in FULL_QUESTIONS})
         rows.append(row)
     return _markdown(pd.DataFrame(rows))
 
@@ -243,7 +245,7 @@ def _differences(t: Mapping[str, pd.DataFrame], n: int, quality: Mapping[str, fl
     if n < 1000:
         lines.append(f"- Our test split has only {n} rows: differences of a few points are noise here "
                      f"(one standard error up to {_pct(_se(0.5, n))}), and every comparison below is that coarse.")
-    far = [q for q in ("effect", "object", "action")
+    far = [q for q in FULL_QUESTIONS
            if _compare(t1.loc[q, "bn_accuracy"], paper.TABLE1["bn"][q], n) != "within twice our standard error of"]
     if far:
         lines.append(f"- Our network's argmax accuracy differs from the paper's beyond twice our standard error for: "
@@ -254,7 +256,7 @@ def _differences(t: Mapping[str, pd.DataFrame], n: int, quality: Mapping[str, fl
     else:
         lines.append("- Our network's argmax accuracies are within twice our standard error of the paper's for all "
                      "three questions.")
-    svm_wins = [q for q in ("effect", "object", "action")
+    svm_wins = [q for q in FULL_QUESTIONS
                 if _compare(t1.loc[q, "svm_accuracy"], t1.loc[q, "bn_accuracy"], n) == "higher than"]
     if svm_wins:
         lines.append(f"- Our SVM beats our network on {', '.join(svm_wins)}: the SVMs see the full feature vectors, "
@@ -266,9 +268,7 @@ def _differences(t: Mapping[str, pd.DataFrame], n: int, quality: Mapping[str, fl
     settings = ", ".join(f"{k}={v}" for k, v in svm_settings.items() if k != "seed")
     lines.append(f"- Our SVMs ({settings}) are our reading of [29]'s setup, whose kernel and parameters the paper "
                  "does not give" + (f"; each is fitted on at most {svm_settings['max_train_rows']} training rows"
-                                    if "max_train_rows" in svm_settings else "")
-                 + (f"; svm.method = {svm_settings['method']} approximates the kernel SVM"
-                    if svm_settings.get("method", "exact") != "exact" else "") + ".")
+                                    if svm_settings.get("max_train_rows") is not None else "") + ".")
     t2 = t["table2_threshold_sets"]
     zero = t2[(t2["method"] == "bn") & (t2["threshold"] == 0.0)]
     if not zero.empty and (zero["hit_rate"] < 1.0).any():

@@ -18,11 +18,6 @@ def point_name(object_k: int, bottleneck: int) -> str:
     return f"object_k~{object_k}/bottleneck~{bottleneck}"
 
 
-def _uri_and_artifacts(cfg: DictConfig) -> tuple[str, str | None]:
-    uri = track.tracking_uri(cfg.tracking.uri)
-    return uri, track.artifact_root(uri, cfg.tracking.artifact_root)
-
-
 def _mlflow_tables(tables: Mapping[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
     """Tables with plain string column names; the confusion matrices keep their true class."""
     out = {}
@@ -34,7 +29,7 @@ def _mlflow_tables(tables: Mapping[str, pd.DataFrame]) -> dict[str, pd.DataFrame
 
 def track_point(cfg: DictConfig, point_dir: Path, values: Mapping[str, float], tables: Mapping[str, pd.DataFrame],
                 models: Iterable[tuple[Path, str]]) -> str:
-    uri, artifacts = _uri_and_artifacts(cfg)
+    uri, artifacts = track.configured_store(cfg.tracking)
     params = track.flatten(aff.config.to_container(cfg))
     files = [(Path(point_dir) / FIGURES_DIR, "figures"), (Path(point_dir) / TABLES_DIR, "tables_csv"), *models]
     return track.log_point(cfg.exp_name, point_name(cfg.cluster.object_k, cfg.ae.bottleneck), params, values,
@@ -43,7 +38,7 @@ def track_point(cfg: DictConfig, point_dir: Path, values: Mapping[str, float], t
 
 def track_sweep(cfg: DictConfig, points: Iterable[str], values: Mapping[str, float],
                 tables: Mapping[str, pd.DataFrame], files: Iterable[tuple[Path, str]]) -> str:
-    uri, artifacts = _uri_and_artifacts(cfg)
+    uri, artifacts = track.configured_store(cfg.tracking)
     params = track.flatten(aff.config.to_container(cfg))
     return track.log_sweep(cfg.exp_name, points, params, values, _mlflow_tables(tables), files, uri=uri,
                            artifact_location=artifacts)
@@ -51,6 +46,6 @@ def track_sweep(cfg: DictConfig, points: Iterable[str], values: Mapping[str, flo
 
 def create_store(cfg: DictConfig) -> tuple[str, str]:
     """Create the store and the experiment once, before parallel jobs log; (uri, experiment id)."""
-    uri, artifacts = _uri_and_artifacts(cfg)
+    uri, artifacts = track.configured_store(cfg.tracking)
     _, experiment_id = track.ensure_experiment(cfg.exp_name, uri, artifacts)
     return uri, experiment_id

@@ -127,9 +127,9 @@ class AutoencoderEmbedding:
                 loss.backward()
                 optim.step()
                 total += loss.item() * len(idx)
-            val_loss = self._loss(val)
-            self.history_.append((epoch, total / len(train), val_loss))
-            bar.set_postfix(train=f"{total / len(train):.4f}", val=f"{val_loss:.4f}", refresh=False)
+            train_loss, val_loss = total / len(train), self._loss(val)
+            self.history_.append((epoch, train_loss, val_loss))
+            bar.set_postfix(train=f"{train_loss:.4f}", val=f"{val_loss:.4f}", refresh=False)
             if val_loss < best - self.min_delta:
                 best, waited = val_loss, 0
                 best_state = {k: v.detach().clone() for k, v in self.module_.state_dict().items()}

@@ -43,10 +43,9 @@ import pandas as pd
 
 from aff.data.atomic import write_text
 from aff.data.shards import ACTIONS
+from aff.learn.config import ESTIMATORS, PRIOR_TYPES
 
 VARIABLES = ("object", "action", "effect")
-ESTIMATORS = ("mle", "bayes")
-PRIOR_TYPES = ("BDeu", "dirichlet", "K2")
 _FORMAT = "aff.AffordanceNetwork/1"
 _AXIS = {v: i for i, v in enumerate(VARIABLES)}
 

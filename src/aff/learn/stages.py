@@ -88,7 +88,6 @@ def learn_point(features: PathLike, effects_dir: PathLike, ae_dir: PathLike | No
     save_model(objects, out_dir / layout.OBJECT_MODEL)
     categories = pd.DataFrame({
         "interaction_id": df["interaction_id"].to_numpy(),
-        "split": df["split"].to_numpy(),
         "object_category": labels(objects, space),
         "effect_category": effects.set_index("interaction_id")["effect_category"]
         .reindex(df["interaction_id"]).to_numpy(dtype=np.int64),

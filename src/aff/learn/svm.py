@@ -111,7 +111,7 @@ class BaselineSVM(ClassifierMixin, BaseEstimator):
         Xs = self.scaler_.transform(X)
         if self.max_train_rows is not None and len(X) > self.max_train_rows:
             # stratified, so that rare categories keep their share of the subsample
-            classes, counts = np.unique(y, return_counts=True)
+            _, counts = np.unique(y, return_counts=True)
             stratify = y if counts.min() >= 2 else None
             Xs, _, y, _ = train_test_split(Xs, y, train_size=self.max_train_rows, stratify=stratify,
                                            random_state=self.random_state)

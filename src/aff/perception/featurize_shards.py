@@ -101,8 +101,9 @@ def _featurize_shard(path: Path, params: PerceptionParams, batch_size: int, bar:
            "object_type": np.asarray(table["object_type"].to_pylist(), dtype=object),
            "object_mass": table["object_mass"].to_numpy(),
            "shard": table["shard"].to_numpy(), "seed": table["seed"].to_numpy()}
+    names = feature_names(params.n_bins)
     for state, values in zip(STATES, (init, final, final - init)):
-        for k, name in enumerate(feature_names(params.n_bins)):
+        for k, name in enumerate(names):
             out[f"{state}_{name}"] = values[:, k]
     size = _fixed_list(table, "object_size", 3)
     for i in range(3):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from aff.data.camera_model import CameraModel
+from aff.data.features import NON_SHAPE_FEATURES
 from aff.perception import filters
 from aff.perception.geometry import CameraRays
 from aff.perception.histograms import angle_histograms
@@ -20,7 +21,7 @@ from aff.perception.params import PerceptionParams
 from aff.perception.segmentation import Crops, object_mask, remove_edges
 
 # feature layout (aff.data.features.feature_names): visibility, 6 position, 2*n_bins shape
-N_NON_SHAPE = 7
+N_NON_SHAPE = len(NON_SHAPE_FEATURES)
 # images per stack of equally sized crops
 _GROUP = 32
 

@@ -12,7 +12,7 @@ from typing import Sequence
 import numpy as np
 
 
-def _check_threshold(threshold: float) -> None:
+def check_threshold(threshold: float) -> None:
     if not 0.0 <= threshold <= 1.0:
         raise ValueError(f"threshold must be in [0, 1], got {threshold!r}")
 
@@ -49,5 +49,5 @@ def rank_tuples(network, effect: int, actions: Sequence[str]) -> list[tuple[tupl
 
 def candidates(ranking: list[tuple[object, float]], threshold: float) -> list[tuple[object, float]]:
     """The ranked choices with p > threshold (the paper's Table 2/3 sets)."""
-    _check_threshold(threshold)
+    check_threshold(threshold)
     return [(choice, p) for choice, p in ranking if p > threshold]

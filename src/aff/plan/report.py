@@ -91,10 +91,10 @@ def log_to_mlflow(cfg, out_dir: str | Path, search: pd.DataFrame, summary: pd.Da
     metrics.update({f"node_fraction.{r.goal.split()[0]}.t{r.threshold:g}": r.node_fraction
                     for r in thresholded.itertuples()})
     out_dir = Path(out_dir)
-    uri = track.tracking_uri(cfg.tracking.uri)
+    uri, artifacts = track.configured_store(cfg.tracking)
     return track.log_point(
         cfg.exp_name, f"planning/object_k~{plan.object_k}/bottleneck~{plan.bottleneck}",
         track.flatten(aff_config.to_container(cfg)), metrics,
         {"planning_search": search, "planning_closed_loop": summary},
         [(out_dir / name, "planning") for name in ("search.csv", "closed_loop.csv", "episodes.csv")],
-        uri=uri, artifact_location=track.artifact_root(uri, cfg.tracking.artifact_root), role="planning")
+        uri=uri, artifact_location=artifacts, role="planning")

@@ -21,6 +21,7 @@ import numpy as np
 
 from aff.plan.goals import Goal
 from aff.plan.model import OneStepModel
+from aff.plan.one_step import check_threshold
 
 
 class NoPlanFound(RuntimeError):
@@ -42,11 +43,10 @@ class Plan:
         return len(self.actions)
 
 
-def _check(model: OneStepModel, depth: int, threshold: float) -> None:
+def _check(depth: int, threshold: float) -> None:
     if not (isinstance(depth, int) and depth >= 1):
         raise ValueError(f"depth must be an integer >= 1, got {depth!r}")
-    if not 0.0 <= threshold <= 1.0:
-        raise ValueError(f"threshold must be in [0, 1], got {threshold!r}")
+    check_threshold(threshold)
 
 
 def _branch_cost(p: float) -> float:
@@ -68,7 +68,7 @@ def best_first(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.nd
 
     Raises :class:`NoPlanFound` when none exists among the branches the threshold keeps.
     """
-    _check(model, depth, threshold)
+    _check(depth, threshold)
     start = np.asarray(start, dtype=float)
     tie = itertools.count()
     heap = [(0.0, 0, (), next(tie), start)]
@@ -101,7 +101,7 @@ def exhaustive(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.nd
 
     Level by level, so that the model sees each level as one batch.
     """
-    _check(model, depth, 0.0)
+    _check(depth, 0.0)
     states = np.asarray(start, dtype=float)[None, :]
     costs = np.zeros(1)
     seqs: list[tuple] = [()]

@@ -21,6 +21,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from aff.data.atomic import write_text
+from aff.data.features import VISIBILITY_FEATURE
 from aff.plan.closed_loop import POLICIES, perceiver, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import LearnedModels, load_learned
@@ -44,10 +45,11 @@ def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_st
     net = models.network_model
     # NaN threshold: no pruning (exhaustive) or none applicable (the SVM's one branch per action)
     searches = [("network", float(t)) for t in thresholds] + [("network exhaustive", np.nan), ("svm", np.nan)]
+    vis = models.layout.names.index(VISIBILITY_FEATURE)
     rows = []
     for goal in tqdm(goals, desc="search statistics", file=sys.stderr):
         for start in starts:
-            if start[models.layout.names.index("visibility")] < goal.visible_min:
+            if start[vis] < goal.visible_min:
                 continue
             scored: dict[tuple, float] = {}
             for name, threshold in searches:

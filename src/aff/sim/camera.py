@@ -20,26 +20,17 @@ import math
 
 import numpy as np
 
-from aff.data.camera_model import CameraModel
+from aff.data.camera_model import CameraModel, look_at
 
 _MAX_RAYS_PER_CALL = 16383
 
 
 def camera_model(cam_cfg) -> CameraModel:
     """The CameraModel for the ``sim.camera`` config: pose from ``position``/``target``."""
-    eye = np.asarray(cam_cfg["position"], dtype=float)
-    target = np.asarray(cam_cfg["target"], dtype=float)
-    z = target - eye
-    z /= np.linalg.norm(z)
-    x = np.cross(z, [0.0, 0.0, 1.0])      # camera right
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)                     # camera down
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, eye
     width, height = int(cam_cfg["width"]), int(cam_cfg["height"])
     res = float(cam_cfg["angular_resolution_deg"])
     common = dict(width=width, height=height, model=cam_cfg["model"], angular_resolution_deg=res,
-                  T_table_camera=tuple(tuple(float(v) for v in row) for row in T),
+                  T_table_camera=look_at(cam_cfg["position"], cam_cfg["target"]),
                   noise_variance_cm2=float(cam_cfg["noise_variance_cm2"]))
     if cam_cfg["model"] == "pinhole":
         # same angular step as the paper's camera at the image centre. The principal point
@@ -61,8 +52,7 @@ class RangeCamera:
         self._rays_table = self._rays_camera @ T[:3, :3].T              # (H, W, 3) unit
         self._sigma_m = math.sqrt(model.noise_variance_cm2) / 100.0
         if model.model == "pinhole":
-            eye, z, y = T[:3, 3], T[:3, 2], T[:3, 1]
-            self._view = bc.computeViewMatrix(eye.tolist(), (eye + z).tolist(), (-y).tolist())
+            self._view = self._view_matrix()
             fov_v = math.degrees(2 * math.atan((model.height / 2) / model.fy))
             self._proj = bc.computeProjectionMatrixFOV(fov_v, model.width / model.height, near, far)
 
@@ -95,14 +85,18 @@ class RangeCamera:
 
     def render_rgb(self, width: int, height: int) -> np.ndarray:
         """(height, width, 3) uint8 picture from the camera's pose (for people, not data)."""
-        T = self.model.transform
-        eye, z, y = T[:3, 3], T[:3, 2], T[:3, 1]
-        view = self.bc.computeViewMatrix(eye.tolist(), (eye + z).tolist(), (-y).tolist())
+        view = self._view_matrix()
         fov_v = 2 * math.degrees(math.atan(math.tan(math.radians(self.model.angular_resolution_deg))
                                            * self.model.height / 2))
         proj = self.bc.computeProjectionMatrixFOV(fov_v, width / height, self.near, self.far)
         rgba = self.bc.getCameraImage(width, height, view, proj, renderer=self.bc.ER_TINY_RENDERER)[2]
         return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3]
+
+    def _view_matrix(self):
+        """OpenGL view matrix of the camera's pose (image up = camera -y)."""
+        T = self.model.transform
+        eye, z, y = T[:3, 3], T[:3, 2], T[:3, 1]
+        return self.bc.computeViewMatrix(eye.tolist(), (eye + z).tolist(), (-y).tolist())
 
     def cast_rays(self, exclude_bodies: tuple[int, ...] = ()) -> np.ndarray:
         """Exact range along every ray of the model by ray casting (any camera model)."""

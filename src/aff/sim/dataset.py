@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib.metadata
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +34,6 @@ class ShardTimings:
     camera: float = 0.0
     writing: float = 0.0
     interactions: int = 0
-    extra: dict = field(default_factory=dict)
 
 
 def shard_plan(seed: int, shard: int, n: int, actions: list[str], objects: list[str]) -> tuple[list[str], list[str]]:

@@ -17,9 +17,11 @@ sequence of (object, rng) it is given.
 from __future__ import annotations
 
 import numpy as np
+from omegaconf import DictConfig
 from pybullet_utils import bullet_client
 import pybullet
 
+from aff.config import to_container
 from aff.sim import actions as _actions
 from aff.sim.camera import RangeCamera, camera_model
 from aff.sim.objects import SPECS, ObjectSpec, Placement, create_body, resting_pose, sample_placement
@@ -29,7 +31,7 @@ from aff.sim.robot import Panda
 class Scene:
     def __init__(self, sim_cfg):
         """``sim_cfg``: the ``sim`` config section (DictConfig or plain dict)."""
-        cfg = _plain(sim_cfg)
+        cfg = to_container(sim_cfg) if isinstance(sim_cfg, DictConfig) else dict(sim_cfg)
         self.cfg = cfg
         self.params = cfg["actions_params"]
         self._settle = cfg["settle"]
@@ -50,9 +52,7 @@ class Scene:
         cam = cfg["camera"]
         self.camera = RangeCamera(bc, camera_model(cam), cam["near"], cam["far"])
         self.object: int | None = None
-        self.object_type: str | None = None
         self.spec: ObjectSpec | None = None
-        self.placement: Placement | None = None
 
     # ---- the API ---------------------------------------------------------------------
     def reset(self, object_type: str, rng: np.random.Generator) -> Placement:
@@ -68,7 +68,7 @@ class Scene:
                                      ws["cylinder_lying_probability"])
         position, orientation = resting_pose(spec, placement)
         self.object = create_body(self.bc, spec, position, orientation)
-        self.object_type, self.spec, self.placement = object_type, spec, placement
+        self.spec = spec
         for _ in range(self._settle["spawn_steps"]):
             self.step()
         return placement
@@ -135,11 +135,3 @@ class Scene:
     def _require_object(self) -> None:
         if self.object is None:
             raise RuntimeError("no object in the scene: call reset(object_type, rng) first")
-
-
-def _plain(sim_cfg) -> dict:
-    from omegaconf import DictConfig, OmegaConf
-
-    if isinstance(sim_cfg, DictConfig):
-        return OmegaConf.to_container(sim_cfg, resolve=True)
-    return dict(sim_cfg)
