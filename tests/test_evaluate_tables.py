@@ -145,3 +145,10 @@ def test_svm_predictions_of_wrong_length_are_named():
     svm["object"] = (svm["object"][0][:3], svm["object"][1][:3])
     with pytest.raises(ValueError, match="SVM 'object' has 3 predictions for 4 test rows"):
         point_tables(svm)
+
+
+def test_the_files_list_names_every_question():
+    """files.py (light, read by the Snakefile) spells the questions out again; keep it in step."""
+    from aff.evaluate import files
+
+    assert files._QUESTIONS == tuple(queries.QUESTIONS)
