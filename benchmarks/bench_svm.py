@@ -1,13 +1,14 @@
 """The five SVM baselines at paper scale: SVC on a subsample (the default) against SVC on every row.
 
 Data: a synthetic features table of 42,000 interactions (``aff.learn.synthetic``, about
-37,800 train / 4,200 test rows), effect categories by the effects stage's K-means (K=5)
+37,800 train / 4,200 test rows), or a real one with ``--features``; effect categories by the effects stage's K-means (K=5)
 and object categories by K-means (K=7) on PCA(3) of the standardised initial features.
 Both use the conf/svm defaults (rbf, C, gamma='scale'); "subsample" trains on
 svm.max_train_rows rows, "all rows" on every train row; one core. Prints fit time
 (prediction excluded) and test accuracy of each baseline for both, and the totals.
 
     .venv/bin/python benchmarks/bench_svm.py [--rows 42000] [--skip-all-rows]
+    .venv/bin/python benchmarks/bench_svm.py --features results/paper/features.parquet
 """
 
 import argparse
@@ -21,7 +22,7 @@ import pandas as pd  # noqa: E402
 
 from aff.config import compose  # noqa: E402
 from aff.learn.categories import effect_model, kmeans, space_model  # noqa: E402
-from aff.learn.inputs import effect_category_columns, object_columns, train_mask  # noqa: E402
+from aff.learn.inputs import effect_category_columns, object_columns, read_features, train_mask  # noqa: E402
 from aff.learn.stages import svm_from_config  # noqa: E402
 from aff.learn.svm import BASELINES, baseline_xy  # noqa: E402
 from aff.learn.synthetic import synthetic_features  # noqa: E402
@@ -31,9 +32,10 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rows", type=int, default=42_000)
     parser.add_argument("--skip-all-rows", action="store_true")
+    parser.add_argument("--features", help="a real features.parquet instead of the synthetic table")
     args = parser.parse_args()
     svm_cfg = compose("paper").svm
-    df = synthetic_features(args.rows, seed=0)
+    df = read_features(args.features) if args.features else synthetic_features(args.rows, seed=0)
     train = train_mask(df)
     X_eff = df[effect_category_columns()].to_numpy()
     effects = effect_model(5, 10, 300, 0).fit(X_eff[train]).predict(X_eff)
