@@ -5,13 +5,16 @@ wall seconds and peak memory of each job); the pipeline's own wall time is read 
 newest Snakemake log of the run (``.snakemake/log/*.snakemake.log``: its first and last
 timestamps). Run the pipeline first (``bash tools/run-pipeline.sh``), then
 
-    .venv/bin/python benchmarks/bench_pipeline.py [experiment]      # default: paper
+    .venv/bin/python benchmarks/bench_pipeline.py [experiment] [--directory DIR]
+
+(``--directory``: the working directory of a ``snakemake --directory DIR`` run; default
+the project.)
 """
 
 from __future__ import annotations
 
+import argparse
 import re
-import sys
 from datetime import datetime
 from pathlib import Path
 
@@ -46,15 +49,20 @@ def last_run_wall_time(log_dir: Path, experiment: str) -> tuple[Path, float] | N
     return None
 
 
-def main(experiment: str = "paper") -> None:
-    table = stage_times(ROOT / "results" / experiment / "benchmarks")
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("experiment", nargs="?", default="paper")
+    parser.add_argument("--directory", type=Path, default=ROOT)
+    args = parser.parse_args()
+    experiment, workdir = args.experiment, args.directory
+    table = stage_times(workdir / "results" / experiment / "benchmarks")
     print(f"experiment {experiment}: per stage, wall seconds of its jobs (2 jobs run at once under -j2)")
     print(table.to_string(float_format=lambda v: f"{v:,.1f}"))
     print(f"sum of all jobs: {table['total_s'].sum():,.0f} s")
-    run = last_run_wall_time(ROOT / ".snakemake" / "log", experiment)
+    run = last_run_wall_time(workdir / ".snakemake" / "log", experiment)
     if run:
         print(f"newest run ({run[0].name}): {run[1] / 60:.1f} min wall")
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:])
+    main()
