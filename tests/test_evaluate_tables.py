@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from aff.evaluate import queries, tables
-from aff.learn.bayesnet import AffordanceNetwork
+from aff.learn.bayesnet import AffordanceNetwork, effect_table
 
 # two object categories, four actions, two effect categories
 P_EFFECT = np.array([
@@ -53,7 +53,7 @@ def test_tuple_posterior_is_flattened_action_major():
 
 
 def test_effect_table_is_the_cpt():
-    np.testing.assert_allclose(queries.effect_table(hand_built_network()), P_EFFECT)
+    np.testing.assert_allclose(effect_table(hand_built_network(), 2, 4), P_EFFECT)
 
 
 def test_rows_out_of_range_are_named():

@@ -28,7 +28,7 @@ from aff.data.shards import ACTIONS
 from aff.evaluate import figures, metrics, queries, tables
 from aff.evaluate.files import FIGURES_DIR, METRICS_FILE, TABLES_DIR
 from aff.learn import layout
-from aff.learn.bayesnet import AffordanceNetwork
+from aff.learn.bayesnet import AffordanceNetwork, effect_table
 from aff.learn.categories import load_model
 from aff.learn.inputs import action_index, effect_category_columns, object_columns, read_features
 from aff.learn.svm import baseline_xy, load_baseline
@@ -191,7 +191,8 @@ def evaluate_point(inputs: PointInputs, out_dir: PathLike, settings: EvalSetting
     curve = np.linspace(0.0, 1.0, settings.curve_points, endpoint=False)
     figures.threshold_curves(answers, svm_accuracy, curve, settings.thresholds.sets, fig_dir / "threshold_curves.png")
     figures.confusion_matrices(point_tables, queries.FULL_QUESTIONS, fig_dir / "confusion_matrices.png", ACTIONS)
-    figures.effect_heatmap(queries.effect_table(network), ACTIONS, fig_dir / "p_effect_given_object_action.png")
+    table = effect_table(network, network.cardinality["object"], network.cardinality["action"])
+    figures.effect_heatmap(table, ACTIONS, fig_dir / "p_effect_given_object_action.png")
     progress.update()
     progress.close()
     return flat, point_tables

@@ -90,11 +90,3 @@ def ask_tuples(network, rows: Mapping[str, np.ndarray]) -> Answer:
                          f"expected {(n_rows, n_actions, n_objects)}")
     y_true = np.asarray(rows["action"]) * n_objects + np.asarray(rows["object"])
     return _defined(proba.reshape(n_rows, n_actions * n_objects), y_true)
-
-
-def effect_table(network) -> np.ndarray:
-    """p(e | o, a) for every object and action: shape (K, n_actions, n_effects)."""
-    k, n_actions = network.cardinality["object"], network.cardinality["action"]
-    objects, actions = np.meshgrid(np.arange(k), np.arange(n_actions), indexing="ij")
-    proba = network.query("effect", {"object": objects.ravel(), "action": actions.ravel()})
-    return np.asarray(proba, dtype=float).reshape(k, n_actions, -1)

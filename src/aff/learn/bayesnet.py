@@ -241,3 +241,11 @@ class AffordanceNetwork:
         if net.p_effect_.shape != expected:
             raise ValueError(f"{path}: p(effect|object,action) has shape {net.p_effect_.shape}, expected {expected}")
         return net
+
+
+def effect_table(network, n_objects: int, n_actions: int) -> np.ndarray:
+    """p(e | o, a) for every object and action, shape (n_objects, n_actions, n_effects), from
+    any network with :meth:`AffordanceNetwork.query`'s interface (one batched query)."""
+    objects, actions = np.meshgrid(np.arange(n_objects), np.arange(n_actions), indexing="ij")
+    proba = network.query("effect", {"object": objects.ravel(), "action": actions.ravel()})
+    return np.asarray(proba, dtype=float).reshape(n_objects, n_actions, -1)

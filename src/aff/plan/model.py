@@ -14,6 +14,8 @@ from typing import Callable, Protocol
 
 import numpy as np
 
+from aff.learn.bayesnet import effect_table
+
 
 class OneStepModel(Protocol):
     actions: tuple[str, ...]
@@ -65,11 +67,8 @@ class NetworkModel:
     @classmethod
     def from_network(cls, network, n_objects: int, categorize, prototypes, actions) -> "NetworkModel":
         """Tabulate ``network.query("effect", {"object": o, "action": a})`` for all o, a."""
-        n_actions = len(actions)
-        objects = np.repeat(np.arange(n_objects), n_actions)
-        acts = np.tile(np.arange(n_actions), n_objects)
-        proba = np.asarray(network.query("effect", {"object": objects, "action": acts}), dtype=float)
-        return cls(proba.reshape(n_objects, n_actions, -1), categorize, np.asarray(prototypes, float), tuple(actions))
+        return cls(effect_table(network, n_objects, len(actions)), categorize, np.asarray(prototypes, float),
+                   tuple(actions))
 
     def effect_proba(self, states: np.ndarray) -> np.ndarray:
         return self.table[np.asarray(self.categorize(np.asarray(states, dtype=float)), dtype=int)]
