@@ -22,7 +22,7 @@ import pandas as pd  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
 
 import aff.config  # noqa: E402
-from aff.data.atomic import atomic_path  # noqa: E402
+from aff.data.atomic import write_figure  # noqa: E402
 from aff.data.features import POSITION_FEATURES, VISIBILITY_FEATURE, columns, feature_names, n_bins_of  # noqa: E402
 from aff.data.shards import OBJECT_TYPES  # noqa: E402
 
@@ -77,9 +77,7 @@ def _legend():
 
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=120)
-    plt.close(fig)
+    write_figure(fig, path, dpi=120)
     return path
 
 

@@ -46,3 +46,13 @@ def write_text(text: str, path: str | os.PathLike) -> None:
     """Write ``text`` to ``path`` atomically."""
     with atomic_path(path) as tmp:
         tmp.write_text(text)
+
+
+def write_figure(fig, path: str | os.PathLike, **savefig_kwargs) -> None:
+    """Save a matplotlib figure as PNG to ``path`` atomically, then close it (figures of a
+    long loop would otherwise pile up in pyplot's registry)."""
+    import matplotlib.pyplot as plt  # only the figure-making stages pay for the import
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", **savefig_kwargs)
+    plt.close(fig)

@@ -13,14 +13,12 @@ from matplotlib.lines import Line2D  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from aff.data.atomic import atomic_path  # noqa: E402
+from aff.data.atomic import write_figure  # noqa: E402
 from aff.evaluate.queries import FULL_QUESTIONS, Answer  # noqa: E402
 
 
 def _save(fig, path: str | os.PathLike) -> None:
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    write_figure(fig, path, dpi=110, bbox_inches="tight")
 
 
 def _subset(n: int, max_points: int, seed: int) -> np.ndarray:

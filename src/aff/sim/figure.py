@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aff.data.atomic import atomic_path
+from aff.data.atomic import write_figure
 from aff.sim.world import Scene
 
 
@@ -39,7 +39,5 @@ def scene_figure(cfg, out_path: str | Path, object_type: str, action: str) -> Pa
         ax.set_axis_off()
     fig.tight_layout()
     out_path = Path(out_path)
-    with atomic_path(out_path) as tmp:
-        fig.savefig(tmp, format="png", dpi=100)
-    plt.close(fig)
+    write_figure(fig, out_path, dpi=100)
     return out_path
