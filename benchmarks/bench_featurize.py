@@ -19,10 +19,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from aff.data import range_codec  # noqa: E402
-from aff.perception.object_features import ObjectFeaturizer  # noqa: E402
-from aff.perception.params import PerceptionParams  # noqa: E402
-from synthetic_scenes import look_at_camera, render, solid_of  # noqa: E402
 from aff.data.shards import OBJECT_TYPES  # noqa: E402
+from aff.perception.object_features import ObjectFeaturizer  # noqa: E402
+from synthetic_scenes import look_at_camera, perception_params, render, solid_of  # noqa: E402
 
 
 def main() -> None:
@@ -40,7 +39,7 @@ def main() -> None:
         solid = solid_of(OBJECT_TYPES[k % 7], rng.uniform(-0.1, 0.1), rng.uniform(-0.14, 0.14))
         base.append(render(camera, [solid], noise_sigma_m=sigma, rng=rng))
     blobs = [range_codec.encode(base[k % len(base)], camera) for k in range(args.images)]
-    featurizer = ObjectFeaturizer(camera, PerceptionParams())
+    featurizer = ObjectFeaturizer(camera, perception_params())
     featurizer(range_codec.decode_many(blobs[:64], camera))  # warm-up
 
     decoded = [range_codec.decode_many(blobs[i:i + args.batch], camera) for i in range(0, args.images, args.batch)]

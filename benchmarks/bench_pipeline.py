@@ -1,4 +1,4 @@
-"""Wall time of a pipeline run and of each stage, from what Snakemake recorded.
+"""Wall time and peak memory of a pipeline run and of each rule, from what Snakemake recorded.
 
 Every rule writes a benchmark file (``results/<exp>/benchmarks/<rule>[/<wildcards>].tsv``:
 wall seconds and peak memory of each job); the pipeline's own wall time is read off the
@@ -8,7 +8,8 @@ timestamps). Run the pipeline first (``bash tools/run-pipeline.sh``), then
     .venv/bin/python benchmarks/bench_pipeline.py [experiment] [--directory DIR]
 
 (``--directory``: the working directory of a ``snakemake --directory DIR`` run; default
-the project.)
+the project.) ``peak_rss_mb`` per rule is what ``MEM_MB`` in workflow/rules/common.smk
+declares as each rule's ``mem_mb``.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from datetime import datetime
 from pathlib import Path
 
 import pandas as pd
+
+from aff.paths import ExperimentPaths
 
 ROOT = Path(__file__).resolve().parents[1]
 _STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]", re.M)
@@ -55,8 +58,8 @@ def main() -> None:
     parser.add_argument("--directory", type=Path, default=ROOT)
     args = parser.parse_args()
     experiment, workdir = args.experiment, args.directory
-    table = stage_times(workdir / "results" / experiment / "benchmarks")
-    print(f"experiment {experiment}: per stage, wall seconds of its jobs (2 jobs run at once under -j2)")
+    table = stage_times(ExperimentPaths(workdir / "results" / experiment).benchmarks_dir)
+    print(f"experiment {experiment}: per rule, wall seconds and peak RSS of its jobs (2 jobs run at once under -j2)")
     print(table.to_string(float_format=lambda v: f"{v:,.1f}"))
     print(f"sum of all jobs: {table['total_s'].sum():,.0f} s")
     run = last_run_wall_time(workdir / ".snakemake" / "log", experiment)

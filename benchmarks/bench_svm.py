@@ -1,6 +1,6 @@
 """The five SVM baselines at paper scale: SVC on a subsample (the default) against SVC on every row.
 
-Data: a synthetic features table of 42,000 interactions (``aff.learn.synthetic``, about
+Data: a synthetic features table of 42,000 interactions (``tests/synthetic_features.py``, about
 37,800 train / 4,200 test rows), or a real one with ``--features``; effect categories by the effects stage's K-means (K=5)
 and object categories by K-means (K=7) on PCA(3) of the standardised initial features.
 Both use the conf/svm defaults (rbf, C, gamma='scale'); "subsample" trains on
@@ -13,19 +13,23 @@ svm.max_train_rows rows, "all rows" on every train row; one core. Prints fit tim
 
 import argparse
 import os
+import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import pandas as pd  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
 from aff.config import compose  # noqa: E402
 from aff.learn.categories import effect_model, kmeans, space_model  # noqa: E402
 from aff.learn.inputs import effect_category_columns, object_columns, read_features, train_mask  # noqa: E402
 from aff.learn.stages import svm_from_config  # noqa: E402
 from aff.learn.svm import BASELINES, baseline_xy  # noqa: E402
-from aff.learn.synthetic import synthetic_features  # noqa: E402
+from synthetic_features import synthetic_features  # noqa: E402
 
 
 def main() -> None:

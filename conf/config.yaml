@@ -1,9 +1,14 @@
-# The one source of experiment parameters. Snakemake composes this once (Snakefile);
-# each stage is also a Hydra app (python -m aff.apps.<stage>) that reads the same keys.
+# The defaults list of aff's configuration. Every key, its type, range, default and meaning
+# is declared once, in src/aff/schema.py; importing aff.config registers those defaults as
+# the config groups below (Hydra's ConfigStore). Experiment files (conf/experiment/) set
+# values on top. Snakemake composes this once (Snakefile); each stage is also a Hydra app
+# (python -m aff.apps.<stage>) that reads the same keys.
 defaults:
+  - aff_defaults
   - _self_
   - sim: default
   - perception: default
+  - inputs: default
   - ae: default
   - cluster: default
   - bn: default
@@ -13,26 +18,15 @@ defaults:
   - plan: default
   - tracking: default
   - experiment: paper
-
-# Name of the experiment: outputs go to results/<exp_name>/ (set by the experiment file).
-exp_name: ???
-# Master seed: every random choice of every stage derives from it.
-seed: 0
-
-paths:
-  # Relative to the working directory (the project root under Snakemake).
-  results: results
-  exp_dir: ${paths.results}/${exp_name}
-  shards: ${paths.exp_dir}/shards
-  features: ${paths.exp_dir}/features.parquet
-  figures: ${paths.exp_dir}/figures
+  # one ablation of conf/ablation/ (ablation=<name>); none by default
+  - ablation: null
 
 hydra:
   job:
     chdir: false
   # Deterministic folders, never timestamps; Snakemake rules point run.dir at their outputs.
   run:
-    dir: ${paths.exp_dir}/hydra/${hydra.job.name}
+    dir: ${paths.results}/${exp_name}/hydra/${hydra.job.name}
   sweep:
-    dir: ${paths.exp_dir}/hydra/multirun/${hydra.job.name}
+    dir: ${paths.results}/${exp_name}/hydra/multirun/${hydra.job.name}
     subdir: ${hydra.job.override_dirname}

@@ -1,4 +1,30 @@
 import os
 
+import pytest
+
 # Tests never open a display and never log into the project's own MLflow store.
 os.environ.setdefault("MPLBACKEND", "Agg")
+# One thread for BLAS, OpenMP and torch (read when they load, so before any test imports them):
+# the tests' arrays are small, and on a 2-core machine spinning worker threads only slow them.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+
+def _sqlite_uri(folder) -> str:
+    return f"sqlite:///{folder / 'mlflow.db'}"  # an absolute path: sqlite:////tmp/.../mlflow.db
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _session_mlflow_store(tmp_path_factory):
+    """A scratch store for module- and session-scoped fixtures, which start before any
+    function-scoped fixture: nothing in a test run reaches ``<project>/mlflow.db``."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MLFLOW_TRACKING_URI", _sqlite_uri(tmp_path_factory.mktemp("mlflow")))
+        yield
+
+
+@pytest.fixture(autouse=True)
+def _mlflow_store(tmp_path, monkeypatch):
+    """Each test its own MLflow store (``aff.track.tracking_uri`` reads MLFLOW_TRACKING_URI when
+    ``tracking.uri`` is unset; subprocesses inherit it). Tests that name a store keep theirs."""
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", _sqlite_uri(tmp_path))

@@ -11,11 +11,9 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 import aff.config
-from aff.evaluate import config as evaluate_config
-from aff.learn import config as learn_config
 from aff.data.features import columns, feature_names
 from aff.data.shards import ACTIONS, OBJECT_TYPES
-from aff.learn import layout
+from aff.paths import ExperimentPaths
 
 TYPES = OBJECT_TYPES[:4]
 
@@ -45,13 +43,11 @@ def write_features(path: Path, n_rows: int = 480, seed: int = 0) -> Path:
 def compose(exp_dir: Path, grid_k=(2, 3), grid_b=(2,), overrides=()):
     """The smoke config pointed at ``exp_dir``, with a short autoencoder training."""
     cfg = aff.config.compose("smoke", [
-        f"paths.exp_dir={exp_dir}", f"paths.features={exp_dir}/features.parquet",
+        f"paths.results={exp_dir.parent}", f"exp_name={exp_dir.name}",
         f"sweep.object_k=[{','.join(map(str, grid_k))}]", f"sweep.bottleneck=[{','.join(map(str, grid_b))}]",
         f"sweep.reference.object_k={grid_k[-1]}", f"sweep.reference.bottleneck={grid_b[-1]}",
         "ae.max_epochs=20", "cluster.n_init=2", *overrides])
-    # only the groups this test reads: the other stages' checks are theirs to test
-    learn_config.validate(cfg)
-    evaluate_config.validate(cfg)
+    aff.config.validate(cfg)
     return cfg
 
 
@@ -59,15 +55,14 @@ def learn(cfg, object_k: int, bottleneck: int) -> None:
     """Run learning's stage functions for one point (the shared ones only when missing)."""
     from aff.learn.stages import learn_autoencoder, learn_effects, learn_point, learn_svms
 
-    exp = Path(cfg.paths.exp_dir)
-    effects = layout.effects_dir(exp)
-    if not (effects / layout.EFFECT_CATEGORIES).exists():
-        learn_effects(cfg.paths.features, effects, cfg.cluster)
-    ae_dir = layout.autoencoder_dir(exp, bottleneck)
-    if not (ae_dir / layout.LATENT).exists():
-        learn_autoencoder(cfg.paths.features, ae_dir, OmegaConf.merge(cfg.ae, {"bottleneck": bottleneck}))
-    if not layout.svm_dir(exp).exists():
-        learn_svms(cfg.paths.features, effects, layout.svm_dir(exp), cfg.svm)
+    exp = ExperimentPaths.from_config(cfg)
+    if not exp.effect_categories.exists():
+        learn_effects(exp.features, exp.effects_dir, cfg.cluster, inputs=cfg.inputs)
+    if not exp.latent(bottleneck).exists():
+        learn_autoencoder(exp.features, exp.ae_dir(bottleneck), OmegaConf.merge(cfg.ae, {"bottleneck": bottleneck}),
+                          inputs=cfg.inputs)
+    if not exp.svm_dir.exists():
+        learn_svms(exp.features, exp.effects_dir, exp.svm_dir, cfg.svm, inputs=cfg.inputs)
     cluster = OmegaConf.merge(cfg.cluster, {"object_k": object_k})
-    learn_point(cfg.paths.features, effects, ae_dir, layout.point_dir(exp, object_k, bottleneck), cluster=cluster,
-                bottleneck=bottleneck, bn=cfg.bn, svm=cfg.svm, resolved_config=OmegaConf.to_yaml(cfg))
+    learn_point(exp.features, exp.effects_dir, exp.ae_dir(bottleneck), exp.point(object_k, bottleneck).dir, inputs=cfg.inputs, cluster=cluster,
+                bottleneck=bottleneck, bn=cfg.bn, svm=cfg.svm, record=OmegaConf.to_yaml(aff.config.provenance(cfg, "learn_point")))

@@ -7,7 +7,7 @@ test modules may use this helper: nothing here imports the simulator.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -17,10 +17,18 @@ from aff.data import range_codec
 from aff.data.atomic import write_parquet
 from aff.data.camera_model import CameraModel, look_at
 from aff.data.shards import ACTIONS, OBJECT_TYPES, SHARD_SCHEMA, shard_metadata
+from aff.perception.params import PerceptionParams
 
 # like the simulator's default camera: behind the robot, looking down at the table
 EYE = (-0.70, 0.0, 0.62)
 TARGET = (0.02, 0.0, 0.0)
+
+
+def perception_params(**changes) -> PerceptionParams:
+    """The configured perception parameters (aff.schema's defaults), with ``changes``."""
+    import aff.config
+
+    return replace(PerceptionParams.from_config(aff.config.compose("smoke").perception), **changes)
 
 
 def look_at_camera(eye=EYE, target=TARGET, width: int = 176, height: int = 144,

@@ -1,12 +1,18 @@
-"""Every experiment composes and passes validation; bad keys and values are named."""
+"""The configuration: one schema (aff.schema) for every key; experiments compose and pass;
+every kind of bad value is refused with its key, its value and what was expected; the
+rerun hashes cover exactly what a stage reads."""
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
-from aff.config import CONF_DIR, ConfigError, compose, config_hash, validate
+import aff.config
+from aff import schema
+from aff.config import CONF_DIR, ConfigError, compose, stage_hash, validate
 
 EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
 
@@ -19,34 +25,155 @@ def test_there_are_the_paper_and_smoke_experiments():
 def test_every_experiment_composes_and_validates(experiment):
     cfg = validate(compose(experiment))
     assert cfg.exp_name == experiment
-    assert cfg.paths.exp_dir == f"results/{experiment}"
+    assert (cfg.sweep.reference.object_k, cfg.sweep.reference.bottleneck) == (7, 3)
+    assert (cfg.plan.object_k, cfg.plan.bottleneck) == (7, 3)  # interpolated from the reference
 
 
-def test_paper_experiment_is_the_papers_scale():
+def test_paper_experiment_is_the_papers_scale_and_grid():
     cfg = compose("paper")
-    total = cfg.sim.n_shards * cfg.sim.interactions_per_shard
-    assert 40_000 <= total <= 44_000
+    assert 40_000 <= cfg.sim.n_shards * cfg.sim.interactions_per_shard <= 44_000
+    assert set(cfg.sweep.object_k) >= {5, 7, 9} and set(cfg.sweep.bottleneck) >= {2, 3, 4}
+    assert list(cfg.eval.thresholds) == [0.33, 0.25, 0.15, 0.0]
+    assert list(cfg.eval.tuple_thresholds) == [0.33, 0.25, 0.18]
+    assert list(cfg.eval.missing_thresholds) == [0.3, 0.25]
 
 
-def test_unknown_key_is_named():
+def test_the_groups_defaults_are_the_schemas():
+    cfg = aff.config.to_container(compose("paper"))
+    for group, model in schema.GROUPS.items():
+        assert model.model_validate(cfg[group]) == model.model_validate(cfg[group])  # valid
+        assert set(cfg[group]) == set(model.model_fields), group
+    assert cfg["ae"]["bottleneck"] == schema.Autoencoder.model_fields["bottleneck"].default
+
+
+def test_the_perception_workspace_follows_the_table():
+    cfg = compose("smoke", ["sim.table.x_max=0.35", "sim.workspace.x_max=0.2"])
+    assert cfg.perception.workspace.x_max == 0.35
+    validate(cfg)
+
+
+def test_every_key_is_documented():
+    def undocumented(model, prefix=""):
+        for name, field in model.model_fields.items():
+            sub = field.annotation
+            if isinstance(sub, type) and issubclass(sub, schema.Section):
+                yield from undocumented(sub, f"{prefix}{name}.")
+            elif not field.description and not model.__doc__:
+                yield prefix + name
+    assert list(undocumented(schema.Root)) == []
+
+
+def test_unknown_key_is_named_by_hydra():
     with pytest.raises((HydraException, OmegaConfBaseException), match="no_such_key"):
         compose("smoke", ["sim.no_such_key=3"])
 
 
-def test_wrong_type_is_named():
-    with pytest.raises(ConfigError, match="sim.n_shards"):
-        validate(compose("smoke", ["sim.n_shards=many"]))
+@pytest.mark.parametrize("override, key, expected", [
+    # types: no coercion, 1.5 is no integer and "yes" no boolean
+    ("sim.n_shards=many", "sim.n_shards", "an integer"),
+    ("sim.camera.height=1.5", "sim.camera.height", "an integer"),
+    ("perception.test_fraction='a tenth'", "perception.test_fraction", "a number"),
+    ("tracking.enabled=yes", "tracking.enabled", "true or false"),
+    ("plan.replan=sometimes", "plan.replan", "true or false"),
+    ("eval.missing_thresholds=0.3", "eval.missing_thresholds", "a list"),
+    # ranges
+    ("seed=-1", "seed", ">= 0"),
+    ("sim.n_shards=0", "sim.n_shards", ">= 1"),
+    ("sim.interactions_per_shard=-3", "sim.interactions_per_shard", ">= 1"),
+    ("sim.camera.width=0", "sim.camera.width", ">= 1"),
+    ("sim.camera.noise_variance_cm2=-0.1", "sim.camera.noise_variance_cm2", ">= 0"),
+    ("sim.physics.time_step=0", "sim.physics.time_step", "> 0"),
+    ("sim.compression_level=30", "sim.compression_level", "<= 22"),
+    ("perception.n_bins=0", "perception.n_bins", ">= 1"),
+    ("perception.test_fraction=1.0", "perception.test_fraction", "< 1"),
+    ("perception.table_margin=-0.01", "perception.table_margin", ">= 0"),
+    ("perception.batch_size=0", "perception.batch_size", ">= 1"),
+    ("cluster.object_k=1", "cluster.object_k", ">= 2"),
+    ("ae.val_fraction=0", "ae.val_fraction", "> 0"),
+    ("ae.lr=0", "ae.lr", "> 0"),
+    ("svm.max_train_rows=1", "svm.max_train_rows", ">= 10"),
+    ("svm.C=-1", "svm.C", "> 0"),
+    ("eval.thresholds=[0.5,1.5]", "eval.thresholds[1]", "< 1"),
+    ("eval.curve_points=1", "eval.curve_points", ">= 2"),
+    ("eval.log_loss_eps=0", "eval.log_loss_eps", "> 0"),
+    ("plan.thresholds=[0.2,2.0]", "plan.thresholds[1]", "<= 1"),
+    ("plan.depth=0", "plan.depth", ">= 1"),
+    ("tracking.ui_port=70000", "tracking.ui_port", "<= 65535"),
+    # choices, lists and patterns
+    ("sim.objects=[ball_small,teapot]", "sim.objects[1]", "one of"),
+    ("sim.actions=[lift,lift]", "sim.actions", "each item at most once"),
+    ("sim.objects=[]", "sim.objects", "at least 1 item"),
+    ("sim.camera.model=fisheye", "sim.camera.model", "'pinhole'"),
+    ("sim.camera.position=[0,0]", "sim.camera.position", "at least 3 item"),
+    ("sim.robot.retract_joints=[0,0,0]", "sim.robot.retract_joints", "at least 7 item"),
+    ("ae.activation=swish", "ae.activation", "'elu'"),
+    ("cluster.space=tsne", "cluster.space", "'pca'"),
+    ("bn.estimator=em", "bn.estimator", "'bayes'"),
+    ("svm.gamma=auto", "svm.gamma", "'scale'"),
+    ("svm.gamma=-1", "svm.gamma", r"one of \['scale'\] or a value > 0"),
+    ("perception.median_size=4", "perception.median_size", "odd"),
+    ("eval.latent_views=[[30]]", "eval.latent_views[0]", "at least 2 item"),
+    ("sweep.bottleneck=[3,3]", "sweep.bottleneck", "each item at most once"),
+    ("plan.goals=[left,upside_down]", "plan.goals[1]", "one of"),
+    ("tracking.uri=mlflow.db", "tracking.uri", "://"),
+    ("exp_name=a-b", "exp_name", "matching"),
+    ("+sim.camera.fov=40", "sim.camera.fov", "no such key; known keys: .*'near'"),
+    # across keys
+    ("sim.shard=2", "sim.shard", "below sim.n_shards = 2"),  # smoke has shards 0 and 1
+    ("sim.camera.far=0.05", "sim.camera.far", "above sim.camera.near"),
+    ("sim.camera.target=[-0.73,-0.77,0.0]", "sim.camera.target", "straight below or above"),
+    ("sim.workspace.x_max=5.0", "sim.workspace.x_max", "inside the table"),
+    ("perception.workspace.x_max=-0.7", "perception.workspace.x_max", "above perception.workspace.x_min"),
+    ("perception.workspace.z_max=0.0", "perception.workspace.z_max", "above perception.table_margin"),
+    ("ae.bottleneck=43", "ae.bottleneck", "below the 43 object features"),
+    ("sweep.reference.object_k=8", "sweep.reference.object_k", r"one of sweep.object_k \[5, 7\]"),
+    ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
+])
+def test_bad_values_name_key_value_and_expectation(override, key, expected):
+    with pytest.raises(ConfigError, match=expected) as err:
+        validate(compose("smoke", [override]))
+    assert err.value.key == key
+    assert f"config key {key!r} = " in str(err.value)
 
 
-def test_negative_seed_is_named():
-    with pytest.raises(ConfigError, match="seed"):
-        validate(compose("smoke", ["seed=-1"]))
+def test_null_means_all_training_rows_and_every_shard():
+    validate(compose("smoke", ["svm.max_train_rows=null", "sim.shard=null"]))
+    validate(compose("smoke", ["sim.shard=1"]))
 
 
-def test_config_hash_changes_with_the_sections_it_covers():
-    a, b = compose("smoke"), compose("smoke", ["seed=5"])
-    assert config_hash(a, ["sim"]) == config_hash(b, ["sim"])
-    assert config_hash(a, ["seed", "sim"]) != config_hash(b, ["seed", "sim"])
+def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():
+    base = compose("smoke")
+
+    def changed(*overrides):
+        other = compose("smoke", list(overrides))
+        return {s for s in aff.config.STAGES if stage_hash(base, s) != stage_hash(other, s)}
+
+    assert changed("sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001") == set()
+    assert changed("cluster.space=pca") == {"learn_point"}
+    assert changed("cluster.effect_k=4") == {"learn_effects", "learn_point"}
+    assert changed("ae.bottleneck=2") == set()  # a wildcard of its jobs, not a trigger
+    assert changed("ae.lr=0.01") == {"learn_autoencoder"}
+    assert changed("sim.camera.noise_variance_cm2=0.3") == {"simulate", "scene_figure", "plan"}
+    assert "featurize" in changed("seed=3") and "simulate" in changed("seed=3")
+
+
+def test_provenance_records_everything_upstream_and_its_hash():
+    cfg = compose("smoke", ["cluster.object_k=5"])
+    record = aff.config.provenance(cfg, "learn_point")
+    assert record["covers"] == ["ae", "bn", "cluster", "inputs", "perception", "seed", "sim", "svm"]
+    assert record["config"]["cluster"]["object_k"] == 5
+    assert "compression_level" not in record["config"]["sim"]  # runtime keys are no part of it
+    assert record["config_hash"] == aff.config.config_hash(record["config"])
+    other = aff.config.provenance(compose("smoke", ["cluster.object_k=5", "plan.depth=2"]), "learn_point")
+    assert other["config_hash"] == record["config_hash"]
+
+
+def test_validation_imports_nothing_heavy():
+    code = ("import sys, aff.config, aff.schema; aff.config.validate(aff.config.compose('smoke')); "
+            "print(sorted(m for m in ('mlflow', 'sklearn', 'torch', 'pgmpy', 'matplotlib', 'pybullet') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
 
 
 def test_conf_dir_is_the_projects():

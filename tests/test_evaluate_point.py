@@ -2,6 +2,7 @@
 tables, metrics.json, figures, MLflow runs, sweep summary and report agree."""
 
 import json
+import os
 import sys
 
 import numpy as np
@@ -10,9 +11,12 @@ import pytest
 from mlflow import MlflowClient
 
 import evaluate_synthetic
-from aff.evaluate import files, paper_numbers
+from aff import variants
+from aff.evaluate import paper_numbers
 from aff.evaluate.point import EvalSettings, PointInputs, evaluate_point
-from aff.learn import layout
+from aff.paths import ExperimentPaths
+
+pytestmark = pytest.mark.slow  # the evaluation apps end to end, figures and MLflow runs: about 20 s
 
 GRID_K, GRID_B = (2, 3), (2,)
 
@@ -29,14 +33,14 @@ def run_app(module, argv, monkeypatch):
 @pytest.fixture(scope="module")
 def experiment(tmp_path_factory):
     root = tmp_path_factory.mktemp("evaluate")
-    exp = root / "exp"
+    exp = root / "smoke"  # <paths.results>/<exp_name>
     evaluate_synthetic.write_features(exp / "features.parquet")
     cfg = evaluate_synthetic.compose(exp, GRID_K, GRID_B)
     for k in GRID_K:
         for b in GRID_B:
             evaluate_synthetic.learn(cfg, k, b)
     store = f"sqlite:///{root / 'mlflow.db'}"
-    overrides = ["experiment=smoke", f"paths.exp_dir={exp}", f"paths.features={exp}/features.parquet",
+    overrides = ["experiment=smoke", f"paths.results={root}",
                  f"sweep.object_k=[{','.join(map(str, GRID_K))}]", f"sweep.bottleneck=[{','.join(map(str, GRID_B))}]",
                  f"sweep.reference.object_k={GRID_K[-1]}", f"sweep.reference.bottleneck={GRID_B[-1]}",
                  f"tracking.uri={store}", f"hydra.run.dir={root / 'hydra'}"]
@@ -48,11 +52,13 @@ def experiment(tmp_path_factory):
         # a rerun of a point must not duplicate its MLflow run or its tables' rows
         run_app("evaluate_point", [*overrides, f"cluster.object_k={GRID_K[0]}", f"ae.bottleneck={GRID_B[0]}"], mp)
         run_app("summarize", overrides, mp)
-    return {"exp": exp, "store": store, "cfg": cfg}
+    # the grid differs from the smoke experiment's, so the summary is a variant's (aff.variants)
+    run = ExperimentPaths.of_run(variants.resolve("smoke", overrides))
+    return {"exp": exp, "store": store, "cfg": cfg, "run": run}
 
 
 def point_dir(experiment, k, b):
-    return layout.point_dir(experiment["exp"], k, b)
+    return ExperimentPaths(experiment["exp"]).point(k, b).dir
 
 
 def test_point_writes_every_table_figure_and_metrics(experiment):
@@ -76,7 +82,7 @@ def test_point_writes_every_table_figure_and_metrics(experiment):
 def test_point_outputs_list_exactly_what_is_written(experiment):
     folder = point_dir(experiment, 2, 2)
     written = {p for p in folder.rglob("*") if p.parent.name in ("tables", "figures") or p.name == "metrics.json"}
-    assert written == set(files.point_outputs(folder))
+    assert written == set(ExperimentPaths(experiment["exp"]).point(2, 2).evaluated())
 
 
 def test_tables_agree_with_the_test_split(experiment):
@@ -129,26 +135,28 @@ def test_mlflow_runs_hold_the_metrics_json_numbers(experiment):
 
 
 def test_summary_and_report(experiment):
-    exp = experiment["exp"]
-    summary = pd.read_csv(exp / "sweep_summary.csv")
+    run = experiment["run"]
+    assert run.summary.parent != experiment["exp"]  # never over the experiment's own summary
+    summary = pd.read_csv(run.summary)
     assert sorted(zip(summary["object_k"], summary["bottleneck"])) == [(2, 2), (3, 2)]
     reference = json.loads((point_dir(experiment, 3, 2) / "metrics.json").read_text())
     row = summary.set_index("object_k").loc[3]
     assert row["bn_effect_acc"] == pytest.approx(reference["bn_effect_acc"])
-    report = (exp / "report.md").read_text()
+    report = run.report.read_text()
     assert f"{100 * reference['bn_effect_acc']:.1f}%" in report
     assert f"{100 * paper_numbers.TABLE1['bn']['effect']:.1f}%" in report
     assert f"{100 * paper_numbers.TABLE1['svm']['object']:.1f}%" in report
     for link in ("latent_space.png", "threshold_curves.png", "p_effect_given_object_action.png"):
-        target = f"sweep/object_k~3/bottleneck~2/figures/{link}"
-        assert f"]({target})" in report and (exp / target).is_file()
+        # the variant's report links to the experiment's own point, where it lies
+        target = os.path.relpath(point_dir(experiment, 3, 2) / "figures" / link, run.report.parent)
+        assert target.startswith("../") and f"]({target})" in report and (run.report.parent / target).is_file()
     assert "## Where our numbers differ from the paper's, and why" in report
     assert "Our test split has only" in report  # 120-odd test rows: the report must say they are few
 
 
 def test_missing_learning_output_is_named_before_compute(experiment, tmp_path):
     settings = EvalSettings.from_config(experiment["cfg"].eval, 0)
-    inputs = PointInputs.of(experiment["exp"] / "features.parquet", experiment["exp"], 9, 2, "ae")
+    inputs = PointInputs(ExperimentPaths(experiment["exp"]), 9, 2, "ae", experiment["cfg"].inputs)
     with pytest.raises(FileNotFoundError, match=r"object_k~9/bottleneck~2/categories.parquet"):
         evaluate_point(inputs, tmp_path, settings)
     assert not any(tmp_path.iterdir())

@@ -147,8 +147,8 @@ def test_svm_predictions_of_wrong_length_are_named():
         point_tables(svm)
 
 
-def test_the_files_list_names_every_question():
-    """files.py (light, read by the Snakefile) spells the questions out again; keep it in step."""
-    from aff.evaluate import files
+def test_the_path_registry_names_every_question():
+    """aff.paths (light, read by the Snakefile) spells the questions out again; keep it in step."""
+    from aff import paths
 
-    assert files._QUESTIONS == tuple(queries.QUESTIONS)
+    assert paths._QUESTIONS == tuple(queries.QUESTIONS)

@@ -13,9 +13,8 @@ import pytest
 from aff.data.features import STATES, columns, feature_names
 from aff.data.shards import ShardError
 from aff.perception.featurize_shards import features_schema, featurize_shards
-from aff.perception.params import PerceptionParams
 from aff.perception.split import split_labels
-from synthetic_scenes import look_at_camera, synthetic_rows, write_synthetic_shard
+from synthetic_scenes import look_at_camera, perception_params, synthetic_rows, write_synthetic_shard
 
 ROOT = Path(__file__).resolve().parents[1]
 N_PER_SHARD = 28
@@ -37,7 +36,7 @@ def shards(tmp_path_factory, camera):
 @pytest.fixture(scope="module")
 def features(shards, tmp_path_factory):
     out = tmp_path_factory.mktemp("out") / "features.parquet"
-    featurize_shards(shards, out, PerceptionParams(), test_fraction=0.5, seed=0, batch_size=16)
+    featurize_shards(shards, out, perception_params(), test_fraction=0.5, seed=0, batch_size=16)
     return pq.read_table(out)
 
 
@@ -76,7 +75,7 @@ def test_split_is_stratified_and_deterministic(features, shards, tmp_path):
     per_stratum = df.groupby(["action", "object_type"]).split.apply(lambda s: (s == "test").sum())
     assert (per_stratum == 1).all()  # two interactions per stratum, half of them test
     again = tmp_path / "again.parquet"
-    featurize_shards(shards, again, PerceptionParams(median_size=3), test_fraction=0.5, seed=0)
+    featurize_shards(shards, again, perception_params(median_size=3), test_fraction=0.5, seed=0)
     assert pq.read_table(again).column("split").to_pylist() == features.column("split").to_pylist()
 
 
@@ -142,7 +141,7 @@ def test_bad_shard_is_named_and_nothing_is_written(case, message, shards, tmp_pa
     out = tmp_path / "features.parquet"
     out.write_text("previous")
     with pytest.raises(ShardError, match=message) as info:
-        featurize_shards([shards[0], bad], out, PerceptionParams(), 0.1, 0)
+        featurize_shards([shards[0], bad], out, perception_params(), 0.1, 0)
     assert str(bad) in str(info.value)
     assert out.read_text() == "previous"  # an earlier result survives a failed run
     assert not list(tmp_path.glob(".features.parquet.*"))
@@ -155,18 +154,19 @@ def test_a_bad_last_shard_fails_before_the_first_is_featurized(shards, tmp_path,
     bad = tmp_path / "bad.parquet"
     bad.write_bytes(b"PAR1 not really")
     with pytest.raises(ShardError, match="bad.parquet"):
-        featurize_shards([shards[0], bad], tmp_path / "f.parquet", PerceptionParams(), 0.1, 0)
+        featurize_shards([shards[0], bad], tmp_path / "f.parquet", perception_params(), 0.1, 0)
     assert calls == []
 
 
 def test_duplicate_interaction_ids_are_refused(shards, tmp_path):
     with pytest.raises(ShardError, match="interaction_id 0 occurs more than once"):
-        featurize_shards([shards[0], shards[0]], tmp_path / "f.parquet", PerceptionParams(), 0.1, 0)
+        featurize_shards([shards[0], shards[0]], tmp_path / "f.parquet", perception_params(), 0.1, 0)
 
 
 # ------------------------------------------------------------------ the Hydra app
 
 
+@pytest.mark.slow  # an app process
 def test_hydra_app_featurizes_the_configured_shards(shards, tmp_path):
     exp = tmp_path / "results" / "smoke"
     (exp / "shards").mkdir(parents=True)

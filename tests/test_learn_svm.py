@@ -6,9 +6,9 @@ import pytest
 
 from aff.data.features import columns
 from aff.data.shards import ACTIONS
-from aff.learn.layout import SHARED_BASELINES
 from aff.learn.svm import BASELINES, BaselineSVM, baseline_xy, load_baseline, save_baseline
-from aff.learn.synthetic import synthetic_features
+from aff.paths import SHARED_BASELINES
+from synthetic_features import synthetic_features
 
 
 @pytest.fixture(scope="module")

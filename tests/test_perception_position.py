@@ -5,8 +5,7 @@ import pytest
 
 from aff.data.features import feature_names
 from aff.perception.object_features import ObjectFeaturizer
-from aff.perception.params import PerceptionParams
-from synthetic_scenes import Box, Cylinder, Sphere, look_at_camera, render
+from synthetic_scenes import Box, Cylinder, Sphere, look_at_camera, perception_params, render
 
 NAMES = feature_names(18)
 POSITION = slice(1, 7)
@@ -14,7 +13,7 @@ POSITION = slice(1, 7)
 
 def featurize(solids, camera, **params):
     image = render(camera, solids)[None].astype(np.float32)
-    return ObjectFeaturizer(camera, PerceptionParams(**params))(image)[0]
+    return ObjectFeaturizer(camera, perception_params(**params))(image)[0]
 
 
 @pytest.mark.parametrize("model", ["equiangular", "pinhole"])
@@ -71,14 +70,14 @@ def test_a_batch_mixes_visible_and_invisible_images_without_nan():
     camera = look_at_camera()
     images = np.stack([render(camera, s) for s in ([], [Sphere((0, 0, 0.04), 0.04)], [],
                                                     [Box((0, 0, 0), (0.1, 0.1, 0.1))])]).astype(np.float32)
-    f = ObjectFeaturizer(camera, PerceptionParams())(images)
+    f = ObjectFeaturizer(camera, perception_params())(images)
     assert f[:, 0].tolist() == [0, 1, 0, 1]
     assert np.isfinite(f).all() and not f[[0, 2]].any()
     # each image is featurized as if alone
-    np.testing.assert_allclose(f[1], ObjectFeaturizer(camera, PerceptionParams())(images[1:2])[0], atol=1e-6)
+    np.testing.assert_allclose(f[1], ObjectFeaturizer(camera, perception_params())(images[1:2])[0], atol=1e-6)
 
 
 def test_wrong_image_shape_is_refused():
     camera = look_at_camera()
     with pytest.raises(ValueError, match="expected"):
-        ObjectFeaturizer(camera, PerceptionParams())(np.zeros((2, 10, 10), np.float32))
+        ObjectFeaturizer(camera, perception_params())(np.zeros((2, 10, 10), np.float32))

@@ -7,8 +7,7 @@ from aff.data.features import feature_names
 from aff.perception.histograms import bin_index
 from aff.perception.normals import angles, normals
 from aff.perception.object_features import ObjectFeaturizer
-from aff.perception.params import PerceptionParams
-from synthetic_scenes import Plane, Sphere, look_at_camera, render
+from synthetic_scenes import Plane, Sphere, look_at_camera, perception_params, render
 
 NAMES = feature_names(18)
 POLAR = slice(NAMES.index("polar_00"), NAMES.index("polar_00") + 18)
@@ -18,7 +17,7 @@ AZIMUTH = slice(NAMES.index("azimuth_00"), NAMES.index("azimuth_00") + 18)
 def features_of(solids, camera=None, **params):
     camera = camera or look_at_camera()
     image = render(camera, solids)
-    return ObjectFeaturizer(camera, PerceptionParams(**params))(image[None].astype(np.float32))[0]
+    return ObjectFeaturizer(camera, perception_params(**params))(image[None].astype(np.float32))[0]
 
 
 @pytest.mark.parametrize("model", ["equiangular", "pinhole"])

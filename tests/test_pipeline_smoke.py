@@ -1,24 +1,35 @@
 """The whole DAG of the smoke experiment through Snakemake, read back like a user would:
-the report, the tables, metrics.json and the MLflow runs (through the MLflow client)."""
+the report, the tables, metrics.json and the MLflow runs (through the MLflow client).
+
+The run every test reads is a resumed one: Ctrl-C mid-way (while an autoencoder job, which
+has three outputs, is writing them), then the README's command again. Nothing was logged
+to MLflow before the interruption, so the checks below hold the resumed run to exactly
+what an uninterrupted run must produce.
+"""
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from aff.evaluate import files as eval_files
-from aff.learn import layout
+from aff import paths
 
 ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile")]
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "workflow" / "Snakefile")]
 
 pytestmark = pytest.mark.slow
+
+
+SMOKE = ("-j2", "--config", "experiment=smoke")  # README: bash tools/run-pipeline.sh --config experiment=smoke
 
 
 def snakemake(workdir: Path, *args: str, env: dict[str, str]) -> subprocess.CompletedProcess:
@@ -26,18 +37,61 @@ def snakemake(workdir: Path, *args: str, env: dict[str, str]) -> subprocess.Comp
                           capture_output=True, text=True, timeout=900)
 
 
+def interrupt_when(path_glob: str, workdir: Path, *args: str, env: dict[str, str]) -> str:
+    """Start Snakemake and Ctrl-C it (SIGINT to its process group, as a terminal does) once a
+    file matching ``path_glob`` exists; return its output."""
+    log = workdir.parent / f"{workdir.name}-interrupted.log"
+    with open(log, "w") as out:
+        proc = subprocess.Popen([*SNAKEMAKE, "--directory", str(workdir), *args], env=env, stdout=out,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            deadline = time.monotonic() + 600
+            while not [p for p in workdir.glob(path_glob) if not p.name.startswith(".")]:  # .name.tmp: atomic writes
+                assert proc.poll() is None, f"Snakemake ended before {path_glob} appeared:\n{log.read_text()[-3000:]}"
+                assert time.monotonic() < deadline, f"no {path_glob} after 600 s"
+                time.sleep(0.2)
+            os.killpg(proc.pid, signal.SIGINT)
+            proc.wait(timeout=120)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+    return log.read_text()
+
+
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
-    """Run ``snakemake -j2 --config experiment=smoke`` once in a scratch directory."""
+    """``snakemake -j2 --config experiment=smoke`` in a scratch directory, interrupted with Ctrl-C
+    mid-way and then run again, as a user would after a Ctrl-C (the default workflow profile
+    must make that plain rerun complete the work)."""
     work = tmp_path_factory.mktemp("pipeline")
     env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{work / 'mlflow.db'}", "MPLBACKEND": "Agg"}
-    done = snakemake(work, "-j2", "--config", "experiment=smoke", env=env)
+    interrupted = interrupt_when("results/smoke/ae/bottleneck~*/*", work, *SMOKE, env=env)
+    assert "Using workflow specific profile" in interrupted, interrupted[-3000:]
+    assert list((work / "results/smoke/shards").glob("*.parquet")), interrupted[-3000:]  # some jobs finished,
+    assert not (work / "results/smoke" / paths.REPORT).exists()  # but not all
+    # the state the profile is for: under Snakemake's own defaults the plain rerun refuses to start
+    bare = snakemake(work, "-n", "--workflow-profile", "none", "--config", "experiment=smoke", env=env)
+    assert bare.returncode != 0 and "IncompleteFilesException" in bare.stdout + bare.stderr, bare.stderr[-3000:]
+    done = snakemake(work, *SMOKE, env=env)
     assert done.returncode == 0, done.stderr[-4000:]
+    assert (work / "results/smoke/planning/planning.md").is_file()  # the plan job's last output
     return work, env
 
 
+@pytest.fixture
+def smoke_copy(smoke, tmp_path):
+    """A private copy of the smoke run (outputs and Snakemake's metadata) for a test that changes it."""
+    work, env = smoke
+    copy = tmp_path / "pipeline"
+    shutil.copytree(work, copy, symlinks=True)
+    return copy, {**env, "MLFLOW_TRACKING_URI": f"sqlite:///{copy / 'mlflow.db'}"}
+
+
 def planned_jobs(dry_run_output: str) -> dict[str, int]:
-    """Rule name -> job count from the "Job stats" table of a dry run."""
+    """Rule name -> job count from the "Job stats" table of a dry run ({} for nothing to do)."""
+    if "Nothing to be done" in dry_run_output:
+        return {}
     lines = dry_run_output.split("Job stats:")[1].strip().splitlines()[2:]  # skip header and rule
     jobs = {}
     for line in lines:
@@ -57,9 +111,9 @@ def test_every_sweep_point_has_its_tables_and_metrics(smoke):
     points = point_dirs(work)
     assert len(points) == 4  # the smoke grid: object K {5, 7} x bottleneck {2, 3}
     for point in points:
-        for path in eval_files.point_outputs(point):
+        for path in paths.PointPaths(point).evaluated():
             assert path.is_file(), path
-        metrics = json.loads((point / eval_files.METRICS_FILE).read_text())
+        metrics = json.loads((point / paths.METRICS).read_text())
         for key in ("bn_effect_acc", "bn_object_acc", "bn_action_acc", "svm_effect_acc",
                     "svm_object_acc", "svm_action_acc", "object_nmi", "object_ari"):
             assert key in metrics
@@ -71,7 +125,7 @@ def test_categories_cover_every_interaction(smoke):
     work, _ = smoke
     features = pd.read_parquet(work / "results/smoke/features.parquet", columns=["interaction_id", "split"])
     for point in point_dirs(work):
-        cats = pd.read_parquet(point / layout.CATEGORIES)
+        cats = pd.read_parquet(point / paths.CATEGORIES)
         assert sorted(cats.interaction_id) == sorted(features.interaction_id)
         k = int(point.parent.name.split("~")[1])
         assert cats.object_category.between(0, k - 1).all()
@@ -79,11 +133,11 @@ def test_categories_cover_every_interaction(smoke):
 
 def test_report_carries_the_reference_points_numbers(smoke):
     work, _ = smoke
-    report = (work / "results/smoke" / eval_files.REPORT_FILE).read_text()
+    report = (work / "results/smoke" / paths.REPORT).read_text()
     for heading in ("Table 1", "Table 2", "Table 3", "Table 4", "Table 5", "Sweep summary",
                     "Planning with the learned affordances"):
         assert heading in report
-    metrics = json.loads((work / "results/smoke/sweep/object_k~7/bottleneck~3" / eval_files.METRICS_FILE).read_text())
+    metrics = json.loads((work / "results/smoke/sweep/object_k~7/bottleneck~3" / paths.METRICS).read_text())
     assert f"{100 * metrics['bn_effect_acc']:.1f}%" in report
 
 
@@ -101,16 +155,35 @@ def test_mlflow_runs_agree_with_metrics_json(smoke):
     assert len(parents) == 1 and None not in parents
     for point in point_dirs(work):
         name = f"{point.parent.name}/{point.name}"
-        metrics = json.loads((point / eval_files.METRICS_FILE).read_text())
+        metrics = json.loads((point / paths.METRICS).read_text())
         logged = by_point[name].data.metrics
         for key, value in metrics.items():
             assert logged[key] == pytest.approx(value), (name, key)
 
 
 def test_planning_table_is_there(smoke):
+    from aff.config import compose
+    from aff.plan.closed_loop import POLICIES
+
     work, _ = smoke
+    plan = compose("smoke").plan
     table = pd.read_csv(work / "results/smoke/planning/closed_loop.csv")
-    assert len(table) > 0
+    episodes = pd.read_csv(work / "results/smoke/planning/episodes.csv")
+    # every configured goal with every policy, once each, in goal order
+    assert [(g.split()[0], p) for g, p in zip(table.goal, table.policy)] == [(g, p) for g in plan.goals
+                                                                            for p in POLICIES]
+    assert (episodes.groupby(["goal", "policy"]).size() == plan.episodes).all()
+    # the rates are the episodes' counts (an "unseen" start is not an attempt)
+    attempted = episodes[episodes.outcome != "unseen"].groupby(["goal", "policy"])["success"]
+    for row in table.itertuples():
+        runs = attempted.get_group((row.goal, row.policy)) if (row.goal, row.policy) in attempted.groups else []
+        assert (row.episodes, row.successes) == (len(runs), int(sum(runs))), row
+        if row.episodes:
+            assert row.success_rate == pytest.approx(row.successes / row.episodes)
+            assert 0.0 <= row.ci_low <= row.success_rate <= row.ci_high <= 1.0, row
+            assert 0.0 <= row.pose_success_rate <= 1.0 and 0.0 <= row.no_plan_rate <= 1.0, row
+        else:
+            assert pd.isna(row.success_rate), row
 
 
 def test_a_second_run_has_nothing_to_do(smoke):
@@ -120,11 +193,19 @@ def test_a_second_run_has_nothing_to_do(smoke):
     assert "Nothing to be done" in dry.stdout + dry.stderr
 
 
-def test_after_a_failed_point_a_rerun_does_only_what_is_missing(smoke):
-    work, env = smoke
+def test_a_copy_of_the_run_has_nothing_to_do(smoke_copy):
+    # the premise of smoke_copy: Snakemake sees the copy as complete, so a test's changes are all it sees
+    work, env = smoke_copy
+    dry = snakemake(work, "-n", "--config", "experiment=smoke", env=env)
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    assert "Nothing to be done" in dry.stdout + dry.stderr
+
+
+def test_after_a_failed_point_a_rerun_does_only_what_is_missing(smoke_copy):
+    work, env = smoke_copy
     # what a point whose evaluation failed leaves: no metrics.json there, so no summary yet
-    (work / "results/smoke/sweep/object_k~5/bottleneck~2" / eval_files.METRICS_FILE).unlink()
-    (work / "results/smoke" / eval_files.REPORT_FILE).unlink()
+    (work / "results/smoke/sweep/object_k~5/bottleneck~2" / paths.METRICS).unlink()
+    (work / "results/smoke" / paths.REPORT).unlink()
     dry = snakemake(work, "-n", "--config", "experiment=smoke", env=env)
     out = dry.stdout + dry.stderr
     assert dry.returncode == 0, out[-3000:]
@@ -150,3 +231,74 @@ def test_unknown_experiment_fails_the_dry_run(tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert done.returncode != 0
     assert "nope" in done.stdout + done.stderr
+
+
+# Every rule of the smoke experiment with its number of jobs (2 shards, a 2 x 2 sweep grid).
+EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 1, "feature_figures": 1, "learn_effects": 1,
+              "learn_autoencoder": 2, "learn_svm": 1, "learn_point": 4, "evaluate_point": 4, "plan": 1,
+              "summarize": 1, "all": 1}
+
+
+@pytest.mark.parametrize("overrides, jobs", [
+    (["cluster.space=pca"], {"learn_point": 4, "evaluate_point": 4, "plan": 1, "summarize": 1, "all": 1}),
+    (["ablation=no_shape"], {"learn_effects": 1, "learn_svm": 1, "learn_point": 4, "evaluate_point": 4, "plan": 1,
+                             "summarize": 1, "all": 1}),
+    (["plan.episodes=2"], {"plan": 1, "summarize": 1, "all": 1}),
+    (["sim.camera.noise_variance_cm2=0.3"], EVERYTHING),
+    (["sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001"], {}),  # runtime knobs
+])
+def test_an_override_plans_exactly_the_jobs_whose_results_it_changes(smoke, overrides, jobs):
+    work, env = smoke
+    dry = snakemake(work, "-n", "--config", "experiment=smoke", f"overrides={json.dumps(overrides)}", env=env)
+    out = dry.stdout + dry.stderr
+    assert dry.returncode == 0, out[-3000:]
+    assert planned_jobs(out) == jobs, out[-3000:]
+
+
+def _files(root: Path, skip=("variants", "studies")) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*"))
+            if p.is_file() and p.relative_to(root).parts[0] not in skip}
+
+
+def test_a_study_compares_its_variants_and_leaves_the_base_run_byte_identical(smoke_copy):
+    work, env = smoke_copy
+    base = work / "results/smoke"
+    before = _files(base)
+    done = snakemake(work, "--config", "experiment=smoke", "study=smoke", env=env)
+    assert done.returncode == 0, done.stderr[-4000:]
+    assert _files(base) == before  # nothing of the base run was rewritten
+    study = base / "studies/smoke"
+    table = pd.read_csv(study / "comparison.csv").set_index("variant")
+    assert list(table.index) == ["base", "no_shape_effect"] and (table["n_seeds"] == 2).all()
+    # the base row's seed 0 is the base run itself, shared by reference
+    seed0 = json.loads((base / "sweep/object_k~5/bottleneck~2" / paths.METRICS).read_text())
+    seed1 = json.loads((base / "variants/learn_seed=1/sweep/object_k~5/bottleneck~2" / paths.METRICS).read_text())
+    assert table.loc["base", "bn_effect_acc_mean"] == pytest.approx((seed0["bn_effect_acc"] + seed1["bn_effect_acc"]) / 2)
+    # the effect variant shares the autoencoders of its seeds: the one of seed 1 was trained once
+    assert not (base / "variants/ablation=no_shape,learn_seed=1/ae").exists()
+    assert (base / "variants/learn_seed=1/ae/bottleneck~2" / paths.AE_MODEL).is_file()
+    assert "seed" in (study / "comparison.md").read_text()
+    again = snakemake(work, "-n", "--config", "experiment=smoke", "study=smoke", env=env)
+    assert "Nothing to be done" in again.stdout + again.stderr
+
+
+@pytest.mark.parametrize("config, named", [
+    (["study=nope"], "one of ['default', 'pca', 'smoke']"),
+    (["overrides=[ablation=nope]"], "Available options in 'ablation'"),
+])
+def test_unknown_study_or_ablation_fails_the_dry_run_naming_the_options(tmp_path, config, named):
+    done = subprocess.run([*SNAKEMAKE, "--directory", str(tmp_path), "-n", "--config", "experiment=smoke", *config],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode != 0
+    assert named in done.stdout + done.stderr
+
+
+def test_a_variant_folder_recorded_for_other_overrides_fails_the_dry_run(tmp_path):
+    folder = tmp_path / "results/smoke/variants/cluster.space=pca"
+    folder.mkdir(parents=True)
+    (folder / "variant.yaml").write_text("overrides: [cluster.space=raw]\n")
+    done = subprocess.run([*SNAKEMAKE, "--directory", str(tmp_path), "-n", "--config", "experiment=smoke",
+                           "overrides=[cluster.space=pca]"], capture_output=True, text=True, timeout=300)
+    assert done.returncode != 0
+    assert "records the overrides ['cluster.space=raw']" in done.stdout + done.stderr
+    assert sorted(p.name for p in folder.iterdir()) == ["variant.yaml"]

@@ -10,6 +10,8 @@ from aff.plan.closed_loop import OUTCOMES, perceiver, run_episode
 from aff.plan.goals import FeatureLayout, Goal
 from aff.plan.model import NetworkModel
 
+pytestmark = pytest.mark.slow  # runs PyBullet
+
 LAYOUT = FeatureLayout(feature_names())
 
 
@@ -35,8 +37,9 @@ def world():
     from aff.perception.params import PerceptionParams
     from aff.sim.world import Scene
 
-    scene = Scene(compose("smoke").sim)
-    yield scene, ObjectFeaturizer(scene.camera.model, PerceptionParams())
+    cfg = compose("smoke")
+    scene = Scene(cfg.sim)
+    yield scene, ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
     scene.close()
 
 

@@ -86,13 +86,10 @@ def categorize(states):
 
 # ----------------------------------------------------------------------------- tests
 
-import math  # noqa: E402
-
 import pytest  # noqa: E402
 
 from aff.plan.goals import Goal, UnknownGoal, make_goals  # noqa: E402
 from aff.plan.model import DeterministicModel, NetworkModel, effect_prototypes  # noqa: E402
-from aff.plan.one_step import candidates, rank_actions, rank_actions_for_features, rank_tuples  # noqa: E402
 from aff.plan.search import NoPlanFound, best_first, exhaustive, success_probability  # noqa: E402
 
 MODEL = NetworkModel.from_network(NETWORK, 2, categorize, PROTOTYPES, ACTIONS)
@@ -110,26 +107,13 @@ def test_table_network_posterior_by_hand():
     assert joint[0, :, BOX] == pytest.approx(np.zeros(4))
 
 
-def test_rank_actions_for_object_and_effect():
-    ranking = rank_actions(NETWORK, BOX, 2, ACTIONS)  # farther, for a box
-    assert ranking[0] == ("push_forward", pytest.approx(0.7))
-    assert [p for _, p in ranking[1:]] == [0.0, 0.0, 0.0]
-    gone = rank_actions(NETWORK, BALL, 4, ACTIONS)
-    assert [a for a, _ in gone] == ["push_forward", "push_left", "push_right", "lift"]
-    assert rank_actions_for_features(NETWORK, categorize, state(kind=0.0), 4, ACTIONS) == gone
-
-
-def test_rank_tuples_and_threshold_sets():
-    ranking = rank_tuples(NETWORK, 4, ACTIONS)
-    assert ranking[0] == (("push_forward", BALL), pytest.approx(0.9 / 2.1))
-    assert candidates(ranking, 0.25) == [(("push_forward", BALL), pytest.approx(0.9 / 2.1)),
-                                         (("push_left", BALL), pytest.approx(0.6 / 2.1)),
-                                         (("push_right", BALL), pytest.approx(0.6 / 2.1))]
-    assert len(candidates(ranking, 0.0)) == 3  # p > 0: impossible tuples are never candidates
-    with pytest.raises(ValueError, match=r"threshold must be in \[0, 1\], got 1.5"):
-        candidates(ranking, 1.5)
-    with pytest.raises(ValueError, match="effect category 9 out of range"):
-        rank_actions(NETWORK, BOX, 9, ACTIONS)
+def test_network_model_is_p_effect_given_the_states_category_and_each_action():
+    proba = MODEL.effect_proba(np.stack([state(kind=1.0), state(kind=0.0)]))  # a box, then a ball
+    assert proba.shape == (2, len(ACTIONS), len(PROTOTYPES))
+    np.testing.assert_allclose(proba[0], P_EFFECT[BOX])
+    np.testing.assert_allclose(proba[1], P_EFFECT[BALL])
+    # the planner's one-step choice: pushing forward is the likeliest way to make a box go farther
+    assert ACTIONS[int(np.argmax(proba[0, :, 2]))] == "push_forward"
 
 
 def test_goal_regions():

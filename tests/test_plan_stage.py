@@ -9,6 +9,9 @@ import pytest
 from aff.config import compose
 from aff.data.features import columns
 from aff.data.shards import ACTIONS
+from aff.paths import ExperimentPaths
+
+pytestmark = pytest.mark.slow  # runs PyBullet
 
 N_INTERACTIONS = 84
 OBJECTS = ("ball_small", "box_small", "cylinder_small", "box_large")
@@ -50,7 +53,6 @@ def _simulated_features(cfg, path):
 
 @pytest.fixture(scope="module")
 def planned(tmp_path_factory):
-    from aff.learn import layout
     from aff.learn.stages import learn_autoencoder, learn_effects, learn_point, learn_svms
     from aff.plan.stage import run_planning
 
@@ -59,17 +61,16 @@ def planned(tmp_path_factory):
                             "cluster.object_k=4", "plan.object_k=4", "plan.bottleneck=3", "ae.bottleneck=3",
                             "plan.search_states=6", "plan.episodes=2", "plan.depth=2",
                             "plan.goals=[left,gone]", "plan.thresholds=[0.0,0.3]"])
-    exp = cfg.paths.exp_dir
-    _simulated_features(cfg, cfg.paths.features)
-    learn_effects(cfg.paths.features, layout.effects_dir(exp), cfg.cluster)
-    learn_autoencoder(cfg.paths.features, layout.autoencoder_dir(exp, 3), cfg.ae)
-    learn_svms(cfg.paths.features, layout.effects_dir(exp), layout.svm_dir(exp), cfg.svm)
-    learn_point(cfg.paths.features, layout.effects_dir(exp), layout.autoencoder_dir(exp, 3),
-                layout.point_dir(exp, 4, 3), cluster=cfg.cluster, bottleneck=3, bn=cfg.bn, svm=cfg.svm,
-                resolved_config="")
-    out = root / "smoke" / "planning"
-    run_planning(cfg, out)
-    return cfg, out
+    exp = ExperimentPaths.from_config(cfg)
+    _simulated_features(cfg, exp.features)
+    learn_effects(exp.features, exp.effects_dir, cfg.cluster, inputs=cfg.inputs)
+    learn_autoencoder(exp.features, exp.ae_dir(3), cfg.ae, inputs=cfg.inputs)
+    learn_svms(exp.features, exp.effects_dir, exp.svm_dir, cfg.svm, inputs=cfg.inputs)
+    learn_point(exp.features, exp.effects_dir, exp.ae_dir(3), exp.point(4, 3).dir, inputs=cfg.inputs, cluster=cfg.cluster,
+                bottleneck=3, bn=cfg.bn, svm=cfg.svm, record="")
+    run_planning(cfg, exp)
+    assert exp.planning_dir == root / "smoke" / "planning"  # the default layout: <paths.results>/<exp_name>/planning
+    return cfg, exp.planning_dir
 
 
 def test_stage_writes_every_table(planned):
@@ -92,14 +93,14 @@ def test_closed_loop_table_has_every_goal_and_policy(planned):
 
 
 def test_planner_categorises_states_as_learning_did(planned):
-    from aff.learn import layout
     from aff.learn.inputs import read_features
     from aff.plan.learned import object_categorizer
 
     cfg, _ = planned
-    df = read_features(cfg.paths.features)
-    learned = pd.read_parquet(layout.point_dir(cfg.paths.exp_dir, 4, 3) / layout.CATEGORIES)
-    categorize = object_categorizer(cfg.paths.exp_dir, 4, 3, "ae")
+    exp = ExperimentPaths.from_config(cfg)
+    df = read_features(exp.features)
+    learned = pd.read_parquet(exp.point(4, 3).categories)
+    categorize = object_categorizer(exp, 4, 3, "ae")
     states = df[[c for c in df.columns if c.startswith("init_")]].to_numpy()
     assert (categorize(states) == learned["object_category"].to_numpy()).all()
 

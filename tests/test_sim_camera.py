@@ -7,6 +7,8 @@ from aff.config import compose
 from aff.sim.objects import ObjectSpec, create_body
 from aff.sim.world import Scene
 
+pytestmark = pytest.mark.slow  # runs PyBullet
+
 BOX_SIZE = np.array([0.10, 0.06, 0.08])
 BOX_CENTRE = np.array([0.03, -0.04, BOX_SIZE[2] / 2])
 

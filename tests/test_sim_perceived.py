@@ -11,6 +11,8 @@ from aff.perception.object_features import ObjectFeaturizer
 from aff.perception.params import PerceptionParams
 from aff.sim.world import Scene
 
+pytestmark = pytest.mark.slow  # runs PyBullet
+
 SMALL = ("ball_small", "box_small", "cylinder_small")
 PUSHED = ("box_small", "cylinder_small", "box_large", "pitcher")
 PLACEMENTS = 2

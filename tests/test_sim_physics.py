@@ -6,6 +6,8 @@ import pytest
 from aff.config import compose
 from aff.sim.world import Scene
 
+pytestmark = pytest.mark.slow  # runs PyBullet
+
 OBJECTS = ["box_small", "cylinder_small", "box_large", "ball_small"]
 
 

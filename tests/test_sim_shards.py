@@ -4,10 +4,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from aff.config import compose
+from aff.config import compose, stage_hash
 from aff.data.range_codec import decode_many
 from aff.data.shards import META_CONFIG_HASH, SHARD_SCHEMA, read_shard
-from aff.sim.dataset import data_config_hash, shard_plan, simulate_shard
+from aff.sim.dataset import shard_plan, simulate_shard
 
 N = 4
 
@@ -25,6 +25,7 @@ def shard_paths(tmp_path_factory):
     return a, b, c
 
 
+@pytest.mark.slow  # simulates shards in PyBullet
 def test_schema_metadata_and_ids(shard_paths):
     table, camera = read_shard(shard_paths[0])
     assert table.schema.remove_metadata().equals(SHARD_SCHEMA)
@@ -32,18 +33,20 @@ def test_schema_metadata_and_ids(shard_paths):
     assert set(table.column("shard").to_pylist()) == {1}
     assert (camera.width, camera.height) == (176, 144)
     meta = pq.read_schema(shard_paths[0]).metadata
-    assert meta[META_CONFIG_HASH].decode() == data_config_hash(_cfg())
+    assert meta[META_CONFIG_HASH].decode() == stage_hash(_cfg(), "simulate")
     ranges = decode_many(table.column("range_before").to_pylist(), camera)
     assert ranges.shape == (N, 144, 176)
     assert 0.5 < np.isfinite(ranges).mean() < 1.0        # table and object seen, background not
 
 
+@pytest.mark.slow  # simulates shards in PyBullet
 def test_same_seed_identical_rows(shard_paths):
     a, _ = read_shard(shard_paths[0])
     b, _ = read_shard(shard_paths[1])
     assert a.equals(b)
 
 
+@pytest.mark.slow  # simulates shards in PyBullet
 def test_other_seed_different_rows(shard_paths):
     a, _ = read_shard(shard_paths[0])
     c, _ = read_shard(shard_paths[2])
@@ -52,8 +55,8 @@ def test_other_seed_different_rows(shard_paths):
 
 
 def test_config_hash_ignores_the_shard_index_only():
-    assert data_config_hash(_cfg("sim.shard=0")) == data_config_hash(_cfg("sim.shard=1"))
-    assert data_config_hash(_cfg()) != data_config_hash(_cfg("sim.actions_params.push_distance=0.2"))
+    assert stage_hash(_cfg("sim.shard=0"), "simulate") == stage_hash(_cfg("sim.shard=1"), "simulate")
+    assert stage_hash(_cfg(), "simulate") != stage_hash(_cfg("sim.actions_params.push_distance=0.2"), "simulate")
 
 
 def test_plan_is_balanced_and_seeded():

@@ -111,6 +111,14 @@ def test_uri_precedence(monkeypatch, tmp_path):
     assert track.tracking_uri("sqlite:////tmp/configured.db") == "sqlite:////tmp/configured.db"
 
 
+def test_a_test_logs_into_its_own_store(tmp_path):
+    # conftest's autouse fixture: an unset tracking.uri resolves to this test's store, never the project's
+    uri, artifacts = track.configured_store({"uri": None, "artifact_root": None})
+    assert uri == f"sqlite:///{tmp_path / 'mlflow.db'}" != track.DEFAULT_URI
+    assert track.sqlite_path(uri) == tmp_path / "mlflow.db"
+    assert artifacts == (tmp_path / "mlartifacts").as_uri()
+
+
 def test_relative_sqlite_uri_is_refused():
     with pytest.raises(ValueError, match="absolute SQLite path"):
         track.sqlite_path("sqlite:///mlflow.db")
@@ -120,6 +128,7 @@ def test_flatten_nested_config():
     assert track.flatten({"a": {"b": 1, "c": {"d": [1, 2]}}, "e": None}) == {"a.b": "1", "a.c.d": "[1, 2]", "e": "None"}
 
 
+@pytest.mark.slow  # two processes migrating a store
 def test_parallel_processes_create_a_fresh_store_without_racing(tmp_path):
     uri = f"sqlite:///{tmp_path / 'fresh.db'}"
     code = textwrap.dedent(f"""
@@ -132,3 +141,192 @@ def test_parallel_processes_create_a_fresh_store_without_racing(tmp_path):
     outputs = [p.communicate(timeout=120) for p in procs]
     assert [p.returncode for p in procs] == [0, 0], [err[-2000:] for _, err in outputs]
     assert len({out.strip() for out, _ in outputs}) == 1
+
+
+POINT = "object_k~7/bottleneck~3"
+VARIANT = "ablation=pca,learn_seed=1"
+
+
+def log_variant(store, exp, variant, acc=0.5, point=POINT):
+    return track.log_point(exp, point, {"variant": variant}, {"bn_object_acc": acc}, {"table1_argmax": TABLE},
+                           uri=store, variant=variant)
+
+
+def test_a_variant_never_replaces_the_base_run_of_the_same_point(store, exp):
+    base = log(store, exp)
+    first = log_variant(store, exp, VARIANT, acc=0.25)
+    client = MlflowClient(store)
+    assert {r.info.run_id for r in active_runs(store, exp)} == {base, first}
+    assert client.get_run(base).info.run_name == POINT
+    assert client.get_run(first).info.run_name == f"{VARIANT}/{POINT}"
+    assert client.get_run(first).data.tags[track.VARIANT_TAG] == VARIANT
+    assert client.get_run(base).data.tags[track.VARIANT_TAG] == "base"
+    # rerunning the variant replaces only the variant's run, and another variant adds its own
+    second = log_variant(store, exp, VARIANT, acc=0.75)
+    other = log_variant(store, exp, "ablation=raw")
+    assert {r.info.run_id for r in active_runs(store, exp)} == {base, second, other}
+    assert client.get_run(first).info.lifecycle_stage == "deleted"
+    # and a base rerun replaces only base's
+    rerun = log(store, exp)
+    assert {r.info.run_id for r in active_runs(store, exp)} == {rerun, second, other}
+    assert client.get_run(second).data.metrics["bn_object_acc"] == 0.75
+
+
+def test_a_run_logged_before_variants_counts_as_base(store, exp):
+    client, experiment_id = track.ensure_experiment(exp, store)
+    old = client.create_run(experiment_id, tags={track.ROLE_TAG: "point", track.POINT_TAG: POINT}).info.run_id
+    variant = log_variant(store, exp, VARIANT)
+    assert client.get_run(old).info.lifecycle_stage == "active"
+    base = log(store, exp)
+    assert {r.info.run_id for r in active_runs(store, exp)} == {base, variant}
+
+
+def test_planning_runs_are_keyed_by_variant_too(store, exp):
+    names = []
+    for variant in ("base", VARIANT, VARIANT):
+        run_id = track.log_point(exp, f"planning/{POINT}", {}, {"success.moved": 0.5}, {}, uri=store,
+                                 role="planning", variant=variant)
+        names.append(MlflowClient(store).get_run(run_id).info.run_name)
+    assert names == [f"planning/{POINT}", f"{VARIANT}/planning/{POINT}", f"{VARIANT}/planning/{POINT}"]
+    assert {r.info.run_name for r in active_runs(store, exp, "planning")} == set(names)
+
+
+def test_a_variants_sweep_adopts_only_that_variants_points(store, exp):
+    base = log(store, exp)
+    variant = log_variant(store, exp, VARIANT)
+    client = MlflowClient(store)
+    base_sweep = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store)
+    variant_sweep = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store, variant="sweep.x=1", points_variant=VARIANT)
+    assert client.get_run(base).data.tags[track.PARENT_TAG] == base_sweep
+    assert client.get_run(variant).data.tags[track.PARENT_TAG] == variant_sweep
+    assert client.get_run(variant_sweep).info.run_name == "sweep.x=1/sweep"
+    with pytest.raises(LookupError, match="variant 'ablation=raw'"):
+        track.log_sweep(exp, [POINT], {}, {}, {}, uri=store, variant="ablation=raw")
+
+
+def test_experiments_open_on_model_training_in_the_ui(store, exp):
+    client, experiment_id = track.ensure_experiment(exp, store)
+    assert client.get_experiment(experiment_id).tags[track.EXPERIMENT_KIND_TAG] == "custom_model_development"
+    # an experiment made before the tag existed gets it; a kind chosen by hand stays
+    untagged = client.create_experiment(f"{exp}_untagged")
+    chosen = client.create_experiment(f"{exp}_chosen", tags={track.EXPERIMENT_KIND_TAG: "genai_development"})
+    track.ensure_experiment(f"{exp}_untagged", store)
+    track.ensure_experiment(f"{exp}_chosen", store)
+    assert client.get_experiment(untagged).tags[track.EXPERIMENT_KIND_TAG] == "custom_model_development"
+    assert client.get_experiment(chosen).tags[track.EXPERIMENT_KIND_TAG] == "genai_development"
+
+
+def test_run_params_name_the_variant_and_learning_seed(tmp_path):
+    from aff.config import compose
+    from aff.paths import ExperimentPaths
+
+    cfg = compose("smoke", ["learn_seed=4"])
+    exp = ExperimentPaths(tmp_path, {"evaluate_point": tmp_path / "variants" / "learn_seed=4"})
+    params = track.run_params(cfg, exp, "evaluate_point")
+    assert params == {**track.stage_params(cfg, "evaluate_point"), "variant": "learn_seed=4", "learn_seed": "4"}
+    assert params["cluster.seed"] == "4" and params["seed"] == "0"  # learn_seed is not the master seed
+    assert track.run_params(cfg, exp, "featurize")["variant"] == "base"
+
+
+# --- a study's parent run (aff.study.tracking) -------------------------------------------------
+# (label, seed) -> (variant folder, bn_object_acc) of a 2 x 2 study; the metrics.json files lie
+# where the pipeline writes them, which is where track_study reads each run's variant from
+STUDY = {("base", 0): ("base", 0.50), ("base", 1): ("learn_seed=1", 0.54),
+         ("pca", 0): ("ablation=pca", 0.40), ("pca", 1): ("ablation=pca,learn_seed=1", 0.42)}
+
+
+def _study_runs(tmp_path, members=STUDY):
+    import json
+
+    from aff.study.compare import HEADLINE, StudyRun
+
+    runs = []
+    for (label, seed), (variant, acc) in members.items():
+        root = tmp_path / "exp" if variant == "base" else tmp_path / "exp" / "variants" / variant
+        path = root / "sweep" / POINT / "metrics.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({**{m.key: 0.6 for m in HEADLINE}, "bn_object_acc": acc, "n_test": 100.0}))
+        runs.append(StudyRun(label, seed, path))
+    return runs
+
+
+@pytest.fixture()
+def study(store, exp, tmp_path):
+    """The study's point runs logged (base's seed 0 a child of its sweep), its comparison written."""
+    from omegaconf import OmegaConf
+
+    from aff.study.compare import compare
+
+    run_ids = {key: log_variant(store, exp, variant, acc) for key, (variant, acc) in STUDY.items()}
+    sweep = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store)
+    runs = _study_runs(tmp_path)
+    cfg = OmegaConf.create({"exp_name": exp, "tracking": {"uri": store, "artifact_root": None}})
+    return cfg, runs, compare(runs, tmp_path / "study"), run_ids, sweep
+
+
+def test_a_study_run_holds_the_comparison_and_links_its_runs(store, exp, study):
+    from aff.study.tracking import track_study
+
+    cfg, runs, comparison, run_ids, sweep = study
+    parent_id = track_study(cfg, "mini", runs, comparison)
+    client = MlflowClient(store)
+    parent = client.get_run(parent_id)
+    assert parent.info.run_name == "study/mini" and parent.data.tags[track.ROLE_TAG] == "study"
+    assert parent.data.params["variants"] == "base pca" and parent.data.params["seeds"] == "0 1"
+    assert parent.data.metrics["base.bn_object_acc_mean"] == pytest.approx(0.52)
+    assert parent.data.metrics["pca.bn_object_acc_mean"] == pytest.approx(0.41)
+    assert parent.data.metrics["pca.bn_object_acc_sd"] == pytest.approx(0.0141421356)
+    assert parent.data.metrics["pca.n_seeds"] == 2
+    assert {a.path for a in client.list_artifacts(parent_id)} >= {"comparison.csv", "comparison.md", "comparison.png"}
+    members = client.load_table(parent.info.experiment_id, "tables/members.json", run_ids=[parent_id])
+    assert dict(zip(zip(members["label"], members["seed"]), members["run_id"])) == run_ids
+    for (label, seed), run_id in run_ids.items():
+        tags = client.get_run(run_id).data.tags
+        assert tags["aff.study.mini"] == label
+        # base's seed-0 run stays the child of its sweep; the others had no parent
+        assert tags[track.PARENT_TAG] == (sweep if (label, seed) == ("base", 0) else parent_id)
+
+
+def test_a_study_rerun_replaces_its_run_and_drops_former_members(store, exp, study):
+    from aff.study.tracking import track_study
+
+    cfg, runs, comparison, run_ids, sweep = study
+    first = track_study(cfg, "mini", runs, comparison)
+    rerun = log_variant(store, exp, "ablation=pca")  # a point rerun keeps the study's grouping
+    client = MlflowClient(store)
+    assert client.get_run(rerun).data.tags[track.PARENT_TAG] == first
+    assert client.get_run(rerun).data.tags["aff.study.mini"] == "pca"
+    fewer = [r for r in runs if (r.variant, r.seed) != ("pca", 1)]
+    second = track_study(cfg, "mini", fewer, comparison)  # its numbers do not matter here
+    assert [r.info.run_id for r in active_runs(store, exp, "study")] == [second]
+    assert client.get_run(first).info.lifecycle_stage == "deleted"
+    assert client.get_run(rerun).data.tags[track.PARENT_TAG] == second
+    assert client.get_run(run_ids["base", 0]).data.tags[track.PARENT_TAG] == sweep
+    dropped = client.get_run(run_ids["pca", 1]).data.tags
+    assert "aff.study.mini" not in dropped and track.PARENT_TAG not in dropped
+
+
+def test_a_study_run_needs_every_members_point_run(store, exp, tmp_path):
+    from omegaconf import OmegaConf
+
+    from aff.study.compare import Comparison
+    from aff.study.tracking import track_study
+
+    log_variant(store, exp, "base")
+    runs = _study_runs(tmp_path, {("base", 0): STUDY["base", 0], ("pca", 0): STUDY["pca", 0]})
+    cfg = OmegaConf.create({"exp_name": exp, "tracking": {"uri": store, "artifact_root": None}})
+    comparison = Comparison(pd.DataFrame({"variant": ["base", "pca"], "n_seeds": [1, 1]}), (), (), "", ())
+    with pytest.raises(LookupError, match="variant 'ablation=pca'"):
+        track_study(cfg, "mini", runs, comparison)
+    assert active_runs(store, exp, "study") == []
+
+
+def test_a_study_member_must_be_a_sweep_points_metrics(tmp_path):
+    from aff.study.compare import StudyRun
+    from aff.study.tracking import member
+
+    variant_metrics = tmp_path / "variants" / "a=b" / "sweep" / POINT / "metrics.json"
+    assert member(StudyRun("pca", 1, variant_metrics)) == ("a=b", POINT)
+    assert member(StudyRun("base", 0, tmp_path / "sweep" / POINT / "metrics.json")) == ("base", POINT)
+    with pytest.raises(ValueError, match="'pca' seed 1.*not a sweep point's metrics.json"):
+        member(StudyRun("pca", 1, tmp_path / "pca" / "metrics.json"))

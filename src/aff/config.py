@@ -1,36 +1,55 @@
-"""Composing and checking the Hydra configuration.
+"""Composing and checking the Hydra configuration, and what each stage's results depend on.
 
-The Snakefile composes the configuration once (``compose``) and checks it
+The schema (``aff.schema``) is the one place where a key is declared. Importing this module
+registers the schema's defaults as Hydra's config groups, so ``compose`` and every stage's
+Hydra app see the same tree. The Snakefile composes the configuration once and checks it
 (``validate``) before any job starts, so a bad key or value fails at ``snakemake -n``.
-Each stage's Hydra app calls ``validate`` too, so running a stage by hand gets the same
-errors. Every stage package owns the checks of its own config group in
-``aff.<stage>.config.validate``; this module only collects them.
+
+``STAGE_READS`` says which keys each stage reads; ``stage_hash`` hashes exactly those (less
+the ``runtime`` keys), which is the rerun trigger of the stage's Snakemake rule and what a
+stage records beside its outputs.
 """
 
 from __future__ import annotations
 
 import hashlib
-import importlib
 import json
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, get_origin
 
+from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
+from pydantic import ValidationError
+
+from aff import schema
+from aff.data.features import feature_names
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
-# config group -> module whose ``validate(cfg)`` checks it
-_VALIDATORS = {
-    "sim": "aff.sim.config",
-    "perception": "aff.perception.config",
-    "ae": "aff.learn.config",
-    "cluster": "aff.learn.config",
-    "bn": "aff.learn.config",
-    "svm": "aff.learn.config",
-    "eval": "aff.evaluate.config",
-    "sweep": "aff.evaluate.config",
-    "plan": "aff.plan.config",
-    "tracking": "aff.evaluate.config",
+# Keys each stage reads from the configuration (a section or a dotted key). ``wildcards``
+# are keys a Snakemake job gets from its output path instead (e.g. ``ae.bottleneck``): a
+# change of their default must not rerun every job, so the rerun trigger leaves them out.
+# ``upstream`` names the stages whose outputs a stage reads, so the keys its results
+# depend on are its own reads and those of its upstream stages.
+STAGES: dict[str, dict[str, tuple[str, ...]]] = {
+    "simulate": {"reads": ("seed", "sim"), "wildcards": ("sim.shard",), "upstream": ()},
+    "scene_figure": {"reads": ("seed", "sim"), "wildcards": (), "upstream": ()},
+    "featurize": {"reads": ("seed", "perception"), "wildcards": (), "upstream": ("simulate",)},
+    "feature_figures": {"reads": (), "wildcards": (), "upstream": ("featurize",)},
+    "learn_effects": {"reads": ("inputs.vanished_effect", "cluster.effect_k", "cluster.n_init", "cluster.max_iter",
+                                "cluster.seed"),
+                      "wildcards": (), "upstream": ("featurize",)},
+    "learn_autoencoder": {"reads": ("inputs.object_set", "ae"), "wildcards": ("ae.bottleneck",), "upstream": ("featurize",)},
+    "learn_svm": {"reads": ("inputs", "svm"), "wildcards": (), "upstream": ("featurize", "learn_effects")},
+    "learn_point": {"reads": ("inputs", "cluster", "bn", "svm", "ae.bottleneck"), "wildcards": ("cluster.object_k", "ae.bottleneck"),
+                    "upstream": ("featurize", "learn_effects", "learn_autoencoder")},
+    "track_init": {"reads": ("exp_name", "tracking"), "wildcards": (), "upstream": ()},
+    "evaluate_point": {"reads": ("seed", "inputs", "eval", "tracking"), "wildcards": (),
+                       "upstream": ("learn_point", "learn_svm")},
+    "plan": {"reads": ("seed", "inputs", "plan", "sim", "perception", "tracking"), "wildcards": (),
+             "upstream": ("learn_point", "learn_svm")},
+    "summarize": {"reads": ("sweep", "eval", "svm", "tracking"), "wildcards": (),
+                  "upstream": ("evaluate_point", "plan")},
 }
 
 
@@ -47,71 +66,209 @@ def require(ok: bool, key: str, value: Any, expected: str) -> None:
         raise ConfigError(key, value, expected)
 
 
-def require_int(cfg: DictConfig, key: str, minimum: int | None = None) -> int:
-    """The integer at dotted ``key`` (bools are not integers), at least ``minimum``."""
-    value = OmegaConf.select(cfg, key)
-    expected = "an integer" + (f" >= {minimum}" if minimum is not None else "")
-    require(isinstance(value, int) and not isinstance(value, bool), key, value, expected)
-    if minimum is not None:
-        require(value >= minimum, key, value, expected)
-    return value
+def _register_schema() -> None:
+    """The schema's defaults as Hydra configs: ``aff_defaults`` (top-level keys) and ``<group>/default``."""
+    store = ConfigStore.instance()
+    store.store(name="aff_defaults", node=schema.root_defaults())
+    for group in schema.GROUPS:
+        store.store(group=group, name="default", node=schema.group_defaults(group))
 
 
-def require_number(cfg: DictConfig, key: str, low: float | None = None, high: float | None = None,
-                   low_open: bool = False) -> float:
-    """The number at dotted ``key`` within [low, high] (or (low, high] with ``low_open``)."""
-    value = OmegaConf.select(cfg, key)
-    bracket = "(" if low_open else "["
-    expected = f"a number in {bracket}{'-inf' if low is None else low}, {'inf' if high is None else high}]"
-    require(isinstance(value, (int, float)) and not isinstance(value, bool), key, value, expected)
-    if low is not None:
-        require(value > low if low_open else value >= low, key, value, expected)
-    if high is not None:
-        require(value <= high, key, value, expected)
-    return float(value)
-
-
-def require_choice(cfg: DictConfig, key: str, choices: Iterable[str]) -> str:
-    value = OmegaConf.select(cfg, key)
-    choices = tuple(choices)
-    require(value in choices, key, value, f"one of {list(choices)}")
-    return value
+_register_schema()
 
 
 def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictConfig:
-    """The resolved configuration for ``experiment`` plus Hydra ``overrides``.
+    """The configuration for ``experiment`` plus Hydra ``overrides`` (not yet checked).
 
     Unknown keys and malformed overrides raise Hydra's own errors, which name the key.
     """
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
 
+    overrides = [f"experiment={experiment}", *overrides]
+    if GlobalHydra.instance().is_initialized():  # inside a Hydra app, on the same config tree
+        return hydra_compose(config_name="config", overrides=overrides)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = hydra_compose(config_name="config", overrides=[f"experiment={experiment}", *overrides])
-    return cfg
+        return hydra_compose(config_name="config", overrides=overrides)
 
 
 def validate(cfg: DictConfig) -> DictConfig:
-    """Run every stage's checks on ``cfg``; raise :class:`ConfigError` naming the first bad key."""
-    require(isinstance(cfg.get("exp_name"), str) and cfg.exp_name.isidentifier(), "exp_name",
-            cfg.get("exp_name"), "a name made of letters, digits and underscores")
-    require_int(cfg, "seed", minimum=0)
-    for module in dict.fromkeys(_VALIDATORS.values()):  # each module once, in order
-        importlib.import_module(module).validate(cfg)
+    """Check ``cfg`` against the schema and the cross-key rules; raise :class:`ConfigError`
+    naming the first bad key, its value and what was expected."""
+    try:
+        data = to_container(cfg)
+    except Exception as exc:  # an interpolation to a missing key, or a ??? left unset
+        raise ConfigError(getattr(exc, "full_key", "?") or "?", None, f"a value ({exc})") from None
+    try:
+        model = schema.Root.model_validate(data)
+    except ValidationError as exc:
+        raise schema_error(exc.errors()) from None
+    _check_across_keys(model)
     return cfg
+
+
+def schema_error(errors: list[dict], model: type[schema.Section] = schema.Root) -> ConfigError:
+    """Pydantic's first error as a ConfigError: dotted key (``a.b[2]``), value, what was
+    expected. A key of several allowed types (``svm.gamma``) fails once per type: their
+    expectations are joined with "or"."""
+    key = _dotted(errors[0]["loc"], model)
+    expected = [_expected(e, model) for e in errors if _dotted(e["loc"], model) == key]
+    return ConfigError(key, errors[0].get("input"), " or ".join(dict.fromkeys(expected)))
+
+
+def _dotted(loc: tuple, model: type[schema.Section]) -> str:
+    """``("sim", "objects", 1)`` -> ``sim.objects[1]``, ``("variants", "pca")`` -> ``variants[pca]``.
+    Below a leaf key, pydantic names the member of a union that failed (``literal['scale']``):
+    that is no key and is dropped."""
+    key, in_mapping = "", False
+    for part in loc:
+        if isinstance(part, int) or in_mapping:
+            key, model, in_mapping = key + f"[{part}]", None, False
+        elif model is not None:
+            key += f".{part}" if key else part
+            field = model.model_fields.get(part)
+            sub = field.annotation if field is not None else None
+            in_mapping = get_origin(sub) is dict
+            model = sub if isinstance(sub, type) and issubclass(sub, schema.Section) else None
+    return key
+
+
+def _expected(error: dict, model: type[schema.Section]) -> str:
+    ctx = error.get("ctx", {})
+    kind = error["type"]
+    expected = {
+        "missing": "a value (key missing)",
+        "extra_forbidden": "no such key",
+        "int_type": "an integer",
+        "float_type": "a number",
+        "bool_type": "true or false",
+        "string_type": "a string",
+        "list_type": "a list",
+        "model_type": "a mapping",
+        "greater_than_equal": f"a value >= {ctx.get('ge')}",
+        "greater_than": f"a value > {ctx.get('gt')}",
+        "less_than_equal": f"a value <= {ctx.get('le')}",
+        "less_than": f"a value < {ctx.get('lt')}",
+        "too_short": f"at least {ctx.get('min_length')} item(s)",
+        "too_long": f"at most {ctx.get('max_length')} item(s)",
+        "literal_error": f"one of [{ctx.get('expected')}]",
+        "string_pattern_mismatch": f"a string matching {ctx.get('pattern')!r}",
+        "value_error": str(ctx.get("error", error["msg"])),
+    }.get(kind, error["msg"])
+    if kind == "extra_forbidden":
+        parent = _model_at(error["loc"][:-1], model)
+        if parent is not None:
+            expected += f"; known keys: {sorted(parent.model_fields)}"
+    return expected
+
+
+def _model_at(loc: tuple, model: Any) -> type[schema.Section] | None:
+    """The schema model at ``loc`` (a path of section names) below ``model``, None if ``loc`` leads elsewhere."""
+    for part in loc:
+        field = model.model_fields.get(part) if isinstance(part, str) else None
+        model = field.annotation if field is not None else None
+        if not (isinstance(model, type) and issubclass(model, schema.Section)):
+            return None
+    return model
+
+
+def _check_across_keys(c: schema.Root) -> None:
+    """The rules that relate several keys (each key's own type and range is the schema's)."""
+    sim = c.sim
+    if sim.shard is not None:
+        require(sim.shard < sim.n_shards, "sim.shard", sim.shard,
+                f"null or an integer below sim.n_shards = {sim.n_shards}")
+    for box, name in ((sim.table, "sim.table"), (sim.workspace, "sim.workspace"),
+                      (c.perception.workspace, "perception.workspace")):
+        for axis in ("x", "y"):
+            lo, hi = getattr(box, f"{axis}_min"), getattr(box, f"{axis}_max")
+            require(hi > lo, f"{name}.{axis}_max", hi, f"a number above {name}.{axis}_min = {lo}")
+    for axis in ("x", "y"):
+        for end, inside in (("min", lambda v, t: v >= t), ("max", lambda v, t: v <= t)):
+            key = f"{axis}_{end}"
+            value, table = getattr(sim.workspace, key), getattr(sim.table, key)
+            require(inside(value, table), f"sim.workspace.{key}", value,
+                    f"a spawn area inside the table (sim.table.{key} = {table})")
+    cam = sim.camera
+    require(cam.far > cam.near, "sim.camera.far", cam.far, f"a number above sim.camera.near = {cam.near}")
+    require(cam.position[:2] != cam.target[:2], "sim.camera.target", cam.target,
+            "a point not straight below or above sim.camera.position (the image's up would be undefined)")
+    require(c.perception.workspace.z_max > c.perception.table_margin, "perception.workspace.z_max",
+            c.perception.workspace.z_max, f"a number above perception.table_margin = {c.perception.table_margin}")
+    # the object features learning sees (aff.learn.inputs.object_view): all, or visibility (+ 3 sizes) + histograms
+    n_inputs = len(feature_names(c.perception.n_bins)) - {"all": 0, "shape": 6, "no_position": 3}[c.inputs.object_set]
+    require(c.ae.bottleneck < n_inputs, "ae.bottleneck", c.ae.bottleneck,
+            f"an integer below the {n_inputs} object features (perception.n_bins = {c.perception.n_bins}, "
+            f"inputs.object_set = {c.inputs.object_set!r})")
+    sweep = c.sweep
+    for key in ("object_k", "bottleneck"):
+        grid = getattr(sweep, key)
+        for where in ("sweep.reference", "plan"):
+            value = getattr(sweep.reference if where == "sweep.reference" else c.plan, key)
+            require(value in grid, f"{where}.{key}", value, f"one of sweep.{key} {grid} (a point of the sweep)")
+    require(max(sweep.bottleneck) < n_inputs, "sweep.bottleneck", sweep.bottleneck,
+            f"bottlenecks below the {n_inputs} object features")
 
 
 def to_container(cfg: DictConfig) -> dict:
     """Plain resolved dict without Hydra's own node."""
-    data = OmegaConf.to_container(cfg, resolve=True)
+    data = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
     data.pop("hydra", None)
     return data
 
 
-def config_hash(cfg: DictConfig | dict, sections: Iterable[str] | None = None) -> str:
-    """Stable short hash of the resolved config (or of some of its sections)."""
-    data = to_container(cfg) if isinstance(cfg, DictConfig) else dict(cfg)
-    if sections is not None:
-        data = {k: data.get(k) for k in sections}
+def _select(data: dict, key: str) -> Any:
+    for part in key.split("."):
+        data = data[part]
+    return data
+
+
+def _drop(data: dict, key: str) -> None:
+    *parents, last = key.split(".")
+    for part in parents:
+        data = data.get(part) if isinstance(data, dict) else None
+    if isinstance(data, dict):
+        data.pop(last, None)
+
+
+def covered(cfg: DictConfig | dict, keys: Iterable[str], without: Iterable[str] = ()) -> dict:
+    """The values of ``keys`` (sections or dotted keys), less the runtime keys and ``without``."""
+    data = to_container(cfg) if isinstance(cfg, DictConfig) else json.loads(json.dumps(cfg, default=str))
+    out: dict = {}
+    for key in keys:
+        node = out
+        *parents, last = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[last] = json.loads(json.dumps(_select(data, key), default=str))
+    for key in (*schema.runtime_keys(), *without):
+        _drop(out, key)
+    return out
+
+
+def config_hash(data: dict) -> str:
+    """Stable short hash of a plain config mapping."""
     blob = json.dumps(data, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
+
+
+def depends_on(stage: str) -> tuple[str, ...]:
+    """Every key the results of ``stage`` depend on: its own reads and its upstream stages',
+    sorted, a dotted key left out where its whole section is there."""
+    keys = set(STAGES[stage]["reads"])
+    for up in STAGES[stage]["upstream"]:
+        keys.update(depends_on(up))
+    return tuple(sorted(k for k in keys if k.split(".")[0] == k or k.split(".")[0] not in keys))
+
+
+def stage_hash(cfg: DictConfig | dict, stage: str) -> str:
+    """The rerun trigger of ``stage``: a hash of the keys it reads, less runtime and wildcard keys."""
+    return config_hash(covered(cfg, STAGES[stage]["reads"], without=STAGES[stage]["wildcards"]))
+
+
+def provenance(cfg: DictConfig, stage: str) -> dict:
+    """What a stage records beside its results: every key they depend on (``depends_on``),
+    with the job's own values, and the hash of exactly that."""
+    values = covered(cfg, depends_on(stage))
+    return {"config_hash": config_hash(values), "covers": list(depends_on(stage)), "config": values}

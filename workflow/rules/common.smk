@@ -1,78 +1,213 @@
-# Helpers shared by the rules: the composed Hydra config and the command lines of the
-# stage apps. Rules stay thin: each calls one Hydra app of aff with explicit overrides.
+# Helpers shared by the rules: the runs this invocation builds, where each of their stages
+# writes, and the command lines of the stage apps. Rules stay thin: each calls one Hydra
+# app of aff with exactly the overrides that name its output folder.
+#
+# A run is the experiment plus overrides (`--config overrides=[...]`), or each variant x
+# seed of a study (`--config study=<name>`). aff.variants decides, per stage, whether a
+# run's stage writes into the experiment folder (shared with the plain run) or into a
+# variant folder `<exp>/variants/<overrides>/`; every rule's outputs therefore start with
+# the wildcard {root}, and its inputs come from the run that owns that root.
 
-import itertools
+import re
 import shlex
+from dataclasses import dataclass
+from pathlib import Path
 
-import pandas as pd
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import Paramspace
 
 import aff.config
-from aff.evaluate import files as eval_files
-from aff.learn import layout
+from aff import paths, variants
+from aff.study.design import load_study, study_dir, study_runs
+
+EXPERIMENT = config["experiment"]
 
 
-def _compose():
+@dataclass(frozen=True)
+class Owner:
+    """A run that writes into a stage's root: its config, its paths, its overrides."""
+
+    run: variants.Run
+    cfg: object
+    paths: paths.ExperimentPaths
+
+
+def _runs():
+    """The runs of this invocation, each with its checked config."""
     try:
-        cfg = aff.config.compose(config["experiment"], config["overrides"])
-        return aff.config.validate(cfg)
-    except Exception as exc:  # Hydra's and aff's config errors name the bad key
-        raise WorkflowError(f"bad configuration (experiment={config['experiment']}, "
-                            f"overrides={config['overrides']}): {exc}") from None
+        overrides = list(config["overrides"])
+        study = config.get("study")
+        members = study_runs(EXPERIMENT, study, overrides) if study else [(variants.BASE, None, overrides)]
+        out = []
+        for label, seed, run_overrides in members:
+            aff.config.validate(aff.config.compose(EXPERIMENT, run_overrides))  # every override, wildcards too
+            run = variants.resolve(EXPERIMENT, run_overrides)
+            cfg = aff.config.validate(aff.config.compose(EXPERIMENT, [*_folder_keys(run_overrides), *run.overrides]))
+            out.append((label, seed, Owner(run, cfg, paths.ExperimentPaths.of_run(run))))
+        return out
+    except Exception as exc:  # Hydra's, aff's and the study's errors name the bad key or name
+        raise WorkflowError(f"bad configuration (experiment={EXPERIMENT}, overrides={config['overrides']}, "
+                            f"study={config.get('study')}): {exc}") from None
 
 
-CFG = _compose()
-EXP_DIR = CFG.paths.exp_dir
-LOGS = f"{EXP_DIR}/logs"
-SHARD_IDS = list(range(CFG.sim.n_shards))
-_HYDRA_ARGS = [f"experiment={config['experiment']}", *config["overrides"]]
+def _folder_keys(overrides):
+    """The overrides that pick the experiment folder itself (exp_name, paths.results)."""
+    return [o for o in variants.split_overrides(overrides)[1] if o.split("=", 1)[0] in ("exp_name", "paths.results")]
 
 
-def app(stage, *overrides, run_dir):
-    """Shell command running the Hydra app of ``stage`` with this run's overrides.
+RUNS = _runs()
+FOLDER_KEYS = _folder_keys(config["overrides"])
+PLAIN = RUNS[0][2]  # the run of a plain invocation (a study's first member otherwise)
 
-    ``run_dir`` (Hydra's own output folder) is quoted for Hydra's override grammar, which
-    reads the ``~`` of our ``name~value`` folders as an operator otherwise.
+
+def _owners():
+    """stage -> root -> the first run that writes there; the variant folders' records checked."""
+    owners = {stage: {} for stage in aff.config.STAGES}
+    for _, _, owner in RUNS:
+        for stage in aff.config.STAGES:
+            root = str(owner.paths.root(stage))
+            if root not in owners[stage]:
+                owners[stage][root] = owner
+                if owner.run.is_variant(stage):
+                    try:
+                        variants.check_record(owner.run.root(stage), owner.run.stage_overrides[stage])
+                    except variants.VariantError as exc:
+                        raise WorkflowError(str(exc)) from None
+    return owners
+
+
+OWNERS = _owners()
+# Every path a rule names comes from aff.paths, with {root} for the stage's folder.
+PAT = paths.ExperimentPaths(Path("{root}"))
+_SHELL = paths.ExperimentPaths(Path("{wildcards.root}"))
+
+# Peak memory of each rule's job (MB), for the scheduler (`--resources mem_mb=...`): the
+# largest max_rss of the rule's jobs in the paper run (Snakemake's benchmark files;
+# `.venv/bin/python benchmarks/bench_pipeline.py` prints it per rule) plus about 15 %.
+# Re-measure at paper scale after changing a stage and update the figures here.
+MEM_MB = {  # measured peak (MB) in brackets, paper scale, 2026-12-13
+    "simulate": 640,           # 560
+    "scene_figure": 260,       # 208
+    "featurize": 680,          # 586
+    "feature_figures": 360,    # 305
+    "learn_effects": 600,      # 513
+    "learn_autoencoder": 720,  # 620
+    "learn_svm": 780,          # 672
+    "learn_point": 860,        # 748
+    "track_init": 290,         # 245
+    "evaluate_point": 430,     # 366
+    "summarize": 290,          # 248
+    "plan": 660,               # 574
+}
+# BLAS, OpenMP (scikit-learn's K-means) and torch (aff.apps.stage_app) each start one
+# thread per core unless told; a job gets exactly the `threads:` its rule declares.
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def roots(stage):
+    """The {root} wildcard of a stage's rule: exactly the folders this invocation's runs write."""
+    return "|".join(re.escape(r) for r in OWNERS[stage])
+
+
+def owner(stage, wildcards):
+    return OWNERS[stage][wildcards.root]
+
+
+def from_owner(stage, pick):
+    """An input function: ``pick(owner)`` for the run that owns the job's root."""
+    return lambda wildcards: pick(owner(stage, wildcards))
+
+
+def trigger(stage):
+    """The rerun trigger of ``stage``'s jobs: a hash of exactly the config keys the stage
+    reads (aff.config.STAGES), less runtime knobs and the keys its wildcards carry."""
+    return lambda wildcards: aff.config.stage_hash(owner(stage, wildcards).cfg, stage)
+
+
+def overrides(stage):
+    """The job's Hydra overrides: the experiment, and the overrides that name its folder."""
+    def args(wildcards):
+        run = owner(stage, wildcards).run
+        return " ".join(shlex.quote(a) for a in [f"experiment={EXPERIMENT}", *FOLDER_KEYS,
+                                                 *run.stage_overrides.get(stage, ())])
+    return args
+
+
+def app(stage, *extra, job=None):
+    """Shell command running the Hydra app of ``stage`` on ``{threads}`` threads with the
+    job's overrides (the rule's ``params.overrides``) and ``extra``; ``job`` names its Hydra
+    folder below ``hydra/<stage>/``.
+
+    Hydra's run dir is quoted for Hydra's override grammar, which reads the ``~`` of our
+    ``name~value`` folders as an operator otherwise.
     """
-    args = [*_HYDRA_ARGS, *overrides, f'hydra.run.dir="{EXP_DIR}/hydra/{run_dir}"']
-    return f"python -m aff.apps.{stage} " + " ".join(shlex.quote(a) for a in args)
+    args = [*extra, f'hydra.run.dir="{_SHELL.hydra_dir(stage, job)}"']
+    threads = " ".join(f"{var}={{threads}}" for var in _THREAD_VARS)
+    return (f"{threads} python -m aff.apps.{stage} {{params.overrides}} "
+            + " ".join(shlex.quote(a) for a in args) + " > {log} 2>&1")
 
 
-def section_hash(*sections, without=()):
-    """Hash of the config sections a job depends on; a change reruns the job.
-
-    ``without`` drops dotted keys a job reads from its wildcards instead (e.g.
-    ``ae.bottleneck``), so changing their defaults does not rerun every job.
-    """
-    data = aff.config.to_container(CFG)
-    for key in without:
-        section, name = key.split(".")
-        data[section].pop(name)
-    return aff.config.config_hash(data, sections)
-
-
-# The sweep grid as Snakemake wildcards: object_k~K/bottleneck~B, as aff.learn.layout names them.
-SWEEP = Paramspace(
-    pd.DataFrame(list(itertools.product(CFG.sweep.object_k, CFG.sweep.bottleneck)),
-                 columns=["object_k", "bottleneck"]),
-    filename_params=["bottleneck"],  # object_k~K/ is a folder, bottleneck~B its subfolder
-)
-POINT_DIR = f"{EXP_DIR}/sweep/{SWEEP.wildcard_pattern}"
-POINT_DIRS = [f"{EXP_DIR}/sweep/{p}" for p in SWEEP.instance_patterns]
-USES_AUTOENCODER = CFG.cluster.space == "ae"
+POINT_JOB = paths.point_name("{object_k}", "{bottleneck}")
+POINT = PAT.point("{object_k}", "{bottleneck}")
 
 
 def point_app(stage):
     """The app of a per-point stage, told its point through ordinary config keys."""
     return app(stage, "cluster.object_k={wildcards.object_k}", "ae.bottleneck={wildcards.bottleneck}",
-               run_dir=f"{stage}/object_k~{{wildcards.object_k}}/bottleneck~{{wildcards.bottleneck}}")
+               job=paths.point_name("{wildcards.object_k}", "{wildcards.bottleneck}"))
+
+
+def uses_autoencoder(o):
+    return o.cfg.cluster.space == "ae"
+
+
+def grid(o):
+    return [(k, b) for k in o.cfg.sweep.object_k for b in o.cfg.sweep.bottleneck]
+
+
+# --- what the rules read: input functions of the job's wildcards ---------------------
+
+def learn_point_inputs(wildcards):
+    o = owner("learn_point", wildcards)
+    latent = [o.paths.latent(wildcards.bottleneck)] if uses_autoencoder(o) else []
+    return [o.paths.features, o.paths.effect_model, o.paths.effect_categories, *latent]
+
+
+def evaluate_point_inputs(wildcards):
+    o = owner("evaluate_point", wildcards)
+    k, b = wildcards.object_k, wildcards.bottleneck
+    return [o.paths.features, o.paths.effect_model, *o.paths.point(k, b).learned(),
+            *[o.paths.shared_svm(name) for name in paths.SHARED_BASELINES],
+            *([o.paths.latent(b)] if uses_autoencoder(o) else []),
+            *([o.paths.store] if o.cfg.tracking.enabled else [])]
+
+
+def plan_inputs(wildcards):
+    o = owner("plan", wildcards)
+    point = o.paths.point(o.cfg.plan.object_k, o.cfg.plan.bottleneck)
+    return [o.paths.features, o.paths.effect_categories, o.paths.shared_svm("effect_from_object_action"),
+            point.network, point.object_model,
+            *([o.paths.ae_model(o.cfg.plan.bottleneck)] if uses_autoencoder(o) else []),
+            *([o.paths.store] if o.cfg.tracking.enabled else [])]
+
+
+
+
+def study_members():
+    """(variant, seed, metrics.json, closed_loop.csv or None) of every run at every point."""
+    rows = []
+    for label, seed, o in RUNS:
+        for k, b in STUDY.points:
+            rows.append((f"{label}" if len(STUDY.points) == 1 else f"{label}@object_k~{k}/bottleneck~{b}", seed,
+                         o.paths.point(k, b).metrics, o.paths.closed_loop if STUDY.plan else None))
+    return rows
+
+
+def study_targets():
+    return [STUDY_DIR / name for name in ("comparison.csv", "comparison.md", "comparison.png")]
 
 
 def final_targets():
-    return [
-        f"{EXP_DIR}/figures/scene.png",
-        f"{EXP_DIR}/figures/features_cylinder.png",
-        f"{EXP_DIR}/{eval_files.REPORT_FILE}",
-        f"{EXP_DIR}/planning/planning.md",
-    ]
+    if config.get("study"):
+        return study_targets()
+    p = PLAIN.paths
+    return [p.scene_figure, *p.feature_figures, p.report, p.planning_report]

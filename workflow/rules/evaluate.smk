@@ -1,63 +1,75 @@
 rule track_init:
     """Create the MLflow store and experiment once, before parallel jobs log into it."""
     output:
-        f"{EXP_DIR}/{eval_files.STORE_FILE}",
+        PAT.store,
     params:
-        cfg=section_hash("tracking"),
+        cfg=trigger("track_init"),
+        overrides=overrides("track_init"),
     log:
-        f"{LOGS}/track_init.log",
+        PAT.log("track_init"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/track_init.tsv"
+        PAT.benchmark("track_init")
     threads: 1
+    resources:
+        mem_mb=MEM_MB["track_init"],
+    wildcard_constraints:
+        root=roots("track_init"),
     conda:
         "../envs/aff.yaml"
     shell:
-        app("track_init", run_dir="track_init") + " > {log} 2>&1"
+        app("track_init")
 
 
 rule evaluate_point:
     """Tables 1-5, cluster quality, figures and the MLflow run of one sweep point."""
     input:
-        f"{EXP_DIR}/features.parquet",
-        f"{EXP_DIR}/effects/{layout.EFFECT_MODEL}",
-        rules.learn_point.output,
-        rules.learn_svm.output,
-        [f"{EXP_DIR}/ae/bottleneck~{{bottleneck}}/{layout.LATENT}"] if USES_AUTOENCODER else [],
-        [f"{EXP_DIR}/{eval_files.STORE_FILE}"] if CFG.tracking.enabled else [],
+        evaluate_point_inputs,
     output:
-        [str(p) for p in eval_files.point_outputs(POINT_DIR)],
+        # evaluate_point's own folder: PointPaths.evaluated_dir
+        [paths.PointPaths(Path("{root}/sweep") / POINT_JOB).table(name) for name in paths.POINT_TABLES],
+        [Path("{root}/sweep") / POINT_JOB / paths.FIGURES_DIR / name for name in paths.POINT_FIGURES],
+        Path("{root}/sweep") / POINT_JOB / paths.METRICS,
     params:
-        cfg=section_hash("seed", "eval", "tracking"),
+        cfg=trigger("evaluate_point"),
+        overrides=overrides("evaluate_point"),
     log:
-        f"{LOGS}/evaluate_point/{SWEEP.wildcard_pattern}.log",
+        PAT.log("evaluate_point", POINT_JOB),
     benchmark:
-        f"{EXP_DIR}/benchmarks/evaluate_point/{SWEEP.wildcard_pattern}.tsv"
+        PAT.benchmark("evaluate_point", POINT_JOB)
     wildcard_constraints:
+        root=roots("evaluate_point"),
         object_k=r"\d+",
         bottleneck=r"\d+",
     threads: 1
+    resources:
+        mem_mb=MEM_MB["evaluate_point"],
     conda:
         "../envs/aff.yaml"
     shell:
-        point_app("evaluate_point") + " > {log} 2>&1"
+        point_app("evaluate_point")
 
 
 rule summarize:
     """The sweep summary, the parent MLflow run and report.md beside the paper's numbers."""
     input:
-        [f"{d}/{eval_files.METRICS_FILE}" for d in POINT_DIRS],
-        f"{EXP_DIR}/planning/planning.md",
+        from_owner("summarize", lambda o: [*[o.paths.point(k, b).metrics for k, b in grid(o)],
+                                           o.paths.planning_report]),
     output:
-        f"{EXP_DIR}/{eval_files.SUMMARY_FILE}",
-        f"{EXP_DIR}/{eval_files.REPORT_FILE}",
+        PAT.summary,
+        PAT.report,
     params:
-        cfg=section_hash("sweep", "eval", "svm", "tracking"),
+        cfg=trigger("summarize"),
+        overrides=overrides("summarize"),
     log:
-        f"{LOGS}/summarize.log",
+        PAT.log("summarize"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/summarize.tsv"
+        PAT.benchmark("summarize")
     threads: 1
+    resources:
+        mem_mb=MEM_MB["summarize"],
+    wildcard_constraints:
+        root=roots("summarize"),
     conda:
         "../envs/aff.yaml"
     shell:
-        app("summarize", run_dir="summarize") + " > {log} 2>&1"
+        app("summarize")

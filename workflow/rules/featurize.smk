@@ -1,35 +1,45 @@
 rule featurize:
     """Every interaction's range images -> the paper's 43 features, initial/final/effect."""
     input:
-        expand(f"{EXP_DIR}/shards/{{shard}}.parquet", shard=SHARD_IDS),
+        from_owner("featurize", lambda o: [o.paths.shard(i) for i in range(o.cfg.sim.n_shards)]),
     output:
-        f"{EXP_DIR}/features.parquet",
+        PAT.features,
     params:
-        cfg=section_hash("seed", "perception"),
+        cfg=trigger("featurize"),
+        overrides=overrides("featurize"),
     log:
-        f"{LOGS}/featurize.log",
+        PAT.log("featurize"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/featurize.tsv"
+        PAT.benchmark("featurize")
     threads: 1
+    resources:
+        mem_mb=MEM_MB["featurize"],
+    wildcard_constraints:
+        root=roots("featurize"),
     conda:
         "../envs/aff.yaml"
     shell:
-        app("featurize", run_dir="featurize") + " > {log} 2>&1"
+        app("featurize")
 
 
 rule feature_figures:
     """The paper's Fig. 4: one cylinder's 43 features, and the mean of each object type."""
     input:
-        f"{EXP_DIR}/features.parquet",
+        from_owner("feature_figures", lambda o: o.paths.features),
     output:
-        f"{EXP_DIR}/figures/features_cylinder.png",
-        f"{EXP_DIR}/figures/features_by_object.png",
+        PAT.feature_figures,
+    params:
+        overrides=overrides("feature_figures"),
     log:
-        f"{LOGS}/feature_figures.log",
+        PAT.log("feature_figures"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/feature_figures.tsv"
+        PAT.benchmark("feature_figures")
     threads: 1
+    resources:
+        mem_mb=MEM_MB["feature_figures"],
+    wildcard_constraints:
+        root=roots("feature_figures"),
     conda:
         "../envs/aff.yaml"
     shell:
-        app("feature_figures", run_dir="feature_figures") + " > {log} 2>&1"
+        app("feature_figures")

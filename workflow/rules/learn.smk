@@ -6,91 +6,100 @@
 rule learn_effects:
     """Effect categories: K-means on the 7 non-shape effect features (paper section 4.2)."""
     input:
-        f"{EXP_DIR}/features.parquet",
+        from_owner("learn_effects", lambda o: o.paths.features),
     output:
-        f"{EXP_DIR}/effects/{layout.EFFECT_MODEL}",
-        f"{EXP_DIR}/effects/{layout.EFFECT_CATEGORIES}",
+        PAT.effect_model,
+        PAT.effect_categories,
     params:
-        cfg=section_hash("seed", "cluster", without=["cluster.object_k"]),
+        cfg=trigger("learn_effects"),
+        overrides=overrides("learn_effects"),
     log:
-        f"{LOGS}/learn_effects.log",
+        PAT.log("learn_effects"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/learn_effects.tsv"
+        PAT.benchmark("learn_effects")
     threads: 1
+    resources:
+        mem_mb=MEM_MB["learn_effects"],
+    wildcard_constraints:
+        root=roots("learn_effects"),
     conda:
         "../envs/aff.yaml"
     shell:
-        app("learn_effects", run_dir="learn_effects") + " > {log} 2>&1"
+        app("learn_effects")
 
 
 rule learn_autoencoder:
     """The autoencoder of one bottleneck size and the latent code of every interaction."""
     input:
-        f"{EXP_DIR}/features.parquet",
+        from_owner("learn_autoencoder", lambda o: o.paths.features),
     output:
-        f"{EXP_DIR}/ae/bottleneck~{{bottleneck}}/{layout.AE_MODEL}",
-        f"{EXP_DIR}/ae/bottleneck~{{bottleneck}}/{layout.AE_LOSS}",
-        f"{EXP_DIR}/ae/bottleneck~{{bottleneck}}/{layout.LATENT}",
+        PAT.ae_model("{bottleneck}"),
+        PAT.ae_loss("{bottleneck}"),
+        PAT.latent("{bottleneck}"),
     params:
-        cfg=section_hash("seed", "ae", without=["ae.bottleneck"]),
+        cfg=trigger("learn_autoencoder"),
+        overrides=overrides("learn_autoencoder"),
     log:
-        f"{LOGS}/learn_autoencoder/bottleneck~{{bottleneck}}.log",
+        PAT.log("learn_autoencoder", "bottleneck~{bottleneck}"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/learn_autoencoder/bottleneck~{{bottleneck}}.tsv"
+        PAT.benchmark("learn_autoencoder", "bottleneck~{bottleneck}")
     wildcard_constraints:
+        root=roots("learn_autoencoder"),
         bottleneck=r"\d+",
     threads: 1
+    resources:
+        mem_mb=MEM_MB["learn_autoencoder"],
     conda:
         "../envs/aff.yaml"
     shell:
-        app("learn_autoencoder", "ae.bottleneck={wildcards.bottleneck}",
-            run_dir=f"learn_autoencoder/bottleneck~{{wildcards.bottleneck}}") + " > {log} 2>&1"
+        app("learn_autoencoder", "ae.bottleneck={wildcards.bottleneck}", job="bottleneck~{wildcards.bottleneck}")
 
 
 rule learn_svm:
     """The SVM baselines of [29] that need no object categories: (a), (c), (d), (e)."""
     input:
-        f"{EXP_DIR}/features.parquet",
-        f"{EXP_DIR}/effects/{layout.EFFECT_CATEGORIES}",
+        from_owner("learn_svm", lambda o: [o.paths.features, o.paths.effect_categories]),
     output:
-        [f"{EXP_DIR}/svm/{layout.svm_file(name)}" for name in layout.SHARED_BASELINES],
+        [PAT.shared_svm(name) for name in paths.SHARED_BASELINES],
     params:
-        cfg=section_hash("seed", "svm"),
+        cfg=trigger("learn_svm"),
+        overrides=overrides("learn_svm"),
     log:
-        f"{LOGS}/learn_svm.log",
+        PAT.log("learn_svm"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/learn_svm.tsv"
+        PAT.benchmark("learn_svm")
     threads: 1
+    resources:
+        mem_mb=MEM_MB["learn_svm"],
+    wildcard_constraints:
+        root=roots("learn_svm"),
     conda:
         "../envs/aff.yaml"
     shell:
-        app("learn_svm", run_dir="learn_svm") + " > {log} 2>&1"
+        app("learn_svm")
 
 
 rule learn_point:
     """One sweep point: object categories, the Bayesian network O -> E <- A, SVM (b)."""
     input:
-        f"{EXP_DIR}/features.parquet",
-        f"{EXP_DIR}/effects/{layout.EFFECT_MODEL}",
-        f"{EXP_DIR}/effects/{layout.EFFECT_CATEGORIES}",
-        [f"{EXP_DIR}/ae/bottleneck~{{bottleneck}}/{layout.LATENT}"] if USES_AUTOENCODER else [],
+        learn_point_inputs,
     output:
-        f"{POINT_DIR}/{layout.CATEGORIES}",
-        f"{POINT_DIR}/{layout.OBJECT_MODEL}",
-        f"{POINT_DIR}/{layout.NETWORK}",
-        f"{POINT_DIR}/{layout.svm_file('object_from_effect_action')}",
-        f"{POINT_DIR}/{layout.CONFIG}",
+        POINT.learned(),
     params:
-        cfg=section_hash("seed", "cluster", "bn", "svm", without=["cluster.object_k"]),
+        cfg=trigger("learn_point"),
+        overrides=overrides("learn_point"),
     log:
-        f"{LOGS}/learn_point/{SWEEP.wildcard_pattern}.log",
+        PAT.log("learn_point", POINT_JOB),
     benchmark:
-        f"{EXP_DIR}/benchmarks/learn_point/{SWEEP.wildcard_pattern}.tsv"
+        PAT.benchmark("learn_point", POINT_JOB)
     wildcard_constraints:
+        root=roots("learn_point"),
         object_k=r"\d+",
         bottleneck=r"\d+",
     threads: 1
+    resources:
+        mem_mb=MEM_MB["learn_point"],
     conda:
         "../envs/aff.yaml"
     shell:
-        point_app("learn_point") + " > {log} 2>&1"
+        point_app("learn_point")

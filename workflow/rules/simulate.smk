@@ -1,36 +1,43 @@
 rule simulate:
     """One shard of robot interactions (a pure function of seed, shard index, config)."""
     output:
-        f"{EXP_DIR}/shards/{{shard}}.parquet",
+        PAT.shard("{shard}"),
     params:
-        cfg=section_hash("seed", "sim"),
+        cfg=trigger("simulate"),
+        overrides=overrides("simulate"),
     log:
-        f"{LOGS}/simulate/{{shard}}.log",
+        PAT.log("simulate", "{shard}"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/simulate/{{shard}}.tsv"
+        PAT.benchmark("simulate", "{shard}")
     threads: 1
     resources:
-        mem_mb=1024,
+        mem_mb=MEM_MB["simulate"],
     wildcard_constraints:
+        root=roots("simulate"),
         shard=r"\d+",
     conda:
         "../envs/aff.yaml"
     shell:
-        app("simulate", "sim.shard={wildcards.shard}", run_dir=f"simulate/{{wildcards.shard}}") + " > {log} 2>&1"
+        app("simulate", "sim.shard={wildcards.shard}", job="{wildcards.shard}")
 
 
 rule scene_figure:
     """One interaction as a person would look at it: the scene and the range images."""
     output:
-        f"{EXP_DIR}/figures/scene.png",
+        PAT.scene_figure,
     params:
-        cfg=section_hash("seed", "sim"),
+        cfg=trigger("scene_figure"),
+        overrides=overrides("scene_figure"),
     log:
-        f"{LOGS}/scene_figure.log",
+        PAT.log("scene_figure"),
     benchmark:
-        f"{EXP_DIR}/benchmarks/scene_figure.tsv"
+        PAT.benchmark("scene_figure")
     threads: 1
+    resources:
+        mem_mb=MEM_MB["scene_figure"],
+    wildcard_constraints:
+        root=roots("scene_figure"),
     conda:
         "../envs/aff.yaml"
     shell:
-        app("scene_figure", run_dir="scene_figure") + " > {log} 2>&1"
+        app("scene_figure")

@@ -14,6 +14,11 @@ properties:
     items:
       type: string
       pattern: "^[+~]?[A-Za-z_][A-Za-z0-9_.]*=.*$"
-    description: Hydra overrides, e.g. ["sim.n_shards=8", "seed=3"]
+    description: Hydra overrides, e.g. ["sim.n_shards=8", "seed=3"] or ["ablation=pca"]
     default: []
+  study:
+    type: ["string", "null"]
+    pattern: "^[A-Za-z0-9_]+$"
+    description: name of a file conf/study/<name>.yaml; builds that study's comparison instead of the run
+    default: null
 additionalProperties: false

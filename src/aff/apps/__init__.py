@@ -1,0 +1,78 @@
+"""The Hydra entry points, one per stage: ``python -m aff.apps.<stage> key=value ...``.
+
+Each app is a function ``main(cfg, exp)`` of the validated config and the run's paths,
+decorated with :func:`stage_app`, which composes the configuration with Hydra (``-m``
+multirun included), checks it with ``aff.config.validate`` before any work starts, works
+out where the run's stages write (``aff.variants``: the experiment folder, or a variant
+folder for what the overrides change), claims the stage's variant folder, and gives torch
+the job's thread count.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+from typing import Callable
+
+import hydra
+from omegaconf import DictConfig
+
+import aff.config
+from aff import variants
+from aff.paths import ExperimentPaths
+
+# Set on the job's command line by the Snakefile (workflow/rules/common.smk, from the rule's
+# `threads:`), together with OPENBLAS_NUM_THREADS and MKL_NUM_THREADS; unset by hand: every core.
+THREADS_VAR = "OMP_NUM_THREADS"
+
+Main = Callable[[DictConfig, ExperimentPaths], None]
+
+
+def stage_app(main: Main | None = None, *, uses_torch: bool = False):
+    """``@stage_app`` (or ``@stage_app(uses_torch=True)``) over ``main(cfg, exp)``.
+
+    ``uses_torch``: the stage computes with torch, which starts one inter-op and intra-op
+    thread per core unless told; it is told ``$OMP_NUM_THREADS`` (imported only by the apps
+    that need torch anyway, so the others start fast).
+    """
+    def decorate(fn: Main):
+        @hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
+        @functools.wraps(fn)  # Hydra names the job after the app's own module (it unwraps)
+        def run(cfg: DictConfig) -> None:
+            aff.config.validate(cfg)
+            exp = run_paths(_stage_of(fn))
+            if uses_torch:
+                set_torch_threads()
+            fn(cfg, exp)
+
+        return run
+
+    return decorate if main is None else decorate(main)
+
+
+def _stage_of(fn: Main) -> str:
+    """The stage an app runs: its module's name (``aff.apps.learn_point``, also under ``python -m``)."""
+    module = sys.modules[fn.__module__]
+    name = module.__spec__.name if module.__spec__ is not None else fn.__module__
+    return name.rsplit(".", 1)[-1]
+
+
+def run_paths(stage: str) -> ExperimentPaths:
+    """The paths of this job's run (its experiment and overrides, as Hydra received them);
+    the stage's own variant folder is checked against its record, and claimed."""
+    from hydra.core.hydra_config import HydraConfig
+
+    hydra_cfg = HydraConfig.get()
+    run = variants.resolve(hydra_cfg.runtime.choices["experiment"], list(hydra_cfg.overrides.task))
+    if run.is_variant(stage):
+        variants.claim(run.root(stage), run.stage_overrides[stage])
+    return ExperimentPaths.of_run(run)
+
+
+def set_torch_threads() -> None:
+    threads = os.environ.get(THREADS_VAR)
+    if threads:
+        import torch
+
+        torch.set_num_threads(int(threads))

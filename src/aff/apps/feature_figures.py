@@ -1,6 +1,6 @@
 """The paper's Fig. 4 from ``features.parquet``: ``python -m aff.apps.feature_figures experiment=smoke``.
 
-Writes under ``cfg.paths.figures``:
+Writes into the experiment's ``figures/``:
 
 * ``features_cylinder.png``: the 43 initial features of one cylinder (the first by
   interaction id), bars coloured by group (visibility, position, shape);
@@ -12,7 +12,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import hydra
 import matplotlib
 
 matplotlib.use("Agg")
@@ -21,10 +20,11 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
 
-import aff.config  # noqa: E402
+from aff.apps import stage_app  # noqa: E402
 from aff.data.atomic import write_figure  # noqa: E402
 from aff.data.features import POSITION_FEATURES, VISIBILITY_FEATURE, columns, feature_names, n_bins_of  # noqa: E402
 from aff.data.shards import OBJECT_TYPES  # noqa: E402
+from aff.paths import FEATURE_FIGURES, ExperimentPaths  # noqa: E402
 
 GROUP_COLOURS = {"visibility": "tab:red", "position": "tab:blue", "shape": "tab:green"}
 
@@ -44,7 +44,7 @@ def plot_feature_figures(features_path: str | os.PathLike, figures_dir: str | os
     _bars(ax, names, one[init].to_numpy(float))
     ax.set_title(f"Initial features of a {one.object_type} (interaction {one.interaction_id})")
     ax.legend(handles=_legend(), loc="upper right")
-    written = [_save(fig, figures_dir / "features_cylinder.png")]
+    written = [_save(fig, figures_dir / FEATURE_FIGURES[0])]
 
     means = df.groupby("object_type")[init].mean()
     present = [t for t in OBJECT_TYPES if t in means.index]
@@ -54,7 +54,7 @@ def plot_feature_figures(features_path: str | os.PathLike, figures_dir: str | os
         ax.set_ylabel(obj, rotation=0, ha="right", va="center")
     axes[0, 0].set_title("Mean initial features per object type")
     axes[0, 0].legend(handles=_legend(), loc="upper right")
-    written.append(_save(fig, figures_dir / "features_by_object.png"))
+    written.append(_save(fig, figures_dir / FEATURE_FIGURES[1]))
     return written
 
 
@@ -81,10 +81,9 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-@hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
-def main(cfg: DictConfig) -> None:
-    aff.config.validate(cfg)
-    plot_feature_figures(cfg.paths.features, cfg.paths.figures)
+@stage_app
+def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
+    plot_feature_figures(exp.features, exp.feature_figures_dir)
 
 
 if __name__ == "__main__":

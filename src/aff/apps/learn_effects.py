@@ -1,21 +1,19 @@
 """Effect categories: ``python -m aff.apps.learn_effects experiment=smoke``.
 
-Reads ``paths.features``; writes ``<exp_dir>/effects/`` (effect_kmeans.joblib, effect_categories.parquet).
+Reads ``<exp_dir>/features.parquet``; writes ``<exp_dir>/effects/`` (effect_kmeans.joblib, effect_categories.parquet).
 """
 
-import hydra
 from omegaconf import DictConfig
 
-import aff.config
-from aff.learn import layout
+from aff.apps import stage_app
+from aff.paths import ExperimentPaths
 
 
-@hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
-def main(cfg: DictConfig) -> None:
-    aff.config.validate(cfg)
+@stage_app
+def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     from aff.learn.stages import learn_effects
 
-    learn_effects(cfg.paths.features, layout.effects_dir(cfg.paths.exp_dir), cfg.cluster)
+    learn_effects(exp.features, exp.effects_dir, cfg.cluster, inputs=cfg.inputs)
 
 
 if __name__ == "__main__":

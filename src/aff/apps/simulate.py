@@ -6,18 +6,17 @@
 
 from __future__ import annotations
 
-import hydra
 from omegaconf import DictConfig
 
-import aff.config
+from aff.apps import stage_app
+from aff.paths import ExperimentPaths
 
 
-@hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
-def main(cfg: DictConfig) -> None:
-    aff.config.validate(cfg)
+@stage_app
+def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     from aff.sim.dataset import simulate  # pybullet only after the config is known to be good
 
-    simulate(cfg, cfg.paths.shards)
+    simulate(cfg, exp.shards_dir)
 
 
 if __name__ == "__main__":

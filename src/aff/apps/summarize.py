@@ -9,37 +9,35 @@ MLflow run grouping the points' runs (``tracking.enabled``), then writes
 import tempfile
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
 import aff.config
+from aff.apps import stage_app
+from aff.paths import REPORT, ExperimentPaths, point_name
 
 
-@hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
-def main(cfg: DictConfig) -> None:
-    aff.config.validate(cfg)
+@stage_app
+def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     from aff.data.atomic import write_text
-    from aff.evaluate.files import REPORT_FILE, SUMMARY_FILE
     from aff.evaluate.report import build_report
     from aff.evaluate.summary import grid, read_point_metrics, sweep_summary
-    from aff.evaluate.tracking import point_name, track_sweep
+    from aff.evaluate.tracking import track_sweep
 
-    exp_dir = Path(cfg.paths.exp_dir)
     points = grid(cfg.sweep.object_k, cfg.sweep.bottleneck)
     reference = (cfg.sweep.reference.object_k, cfg.sweep.reference.bottleneck)
-    summary = sweep_summary(exp_dir, points)
-    write_text(summary.to_csv(index=False), exp_dir / SUMMARY_FILE)
-    planning = exp_dir / "planning" / "planning.md"
-    report = build_report(cfg.exp_name, exp_dir, reference, summary, aff.config.to_container(cfg)["svm"],
+    summary = sweep_summary(exp, points)
+    write_text(summary.to_csv(index=False), exp.summary)
+    planning = exp.planning_report
+    report = build_report(cfg.exp_name, exp, reference, summary, aff.config.to_container(cfg)["svm"],
                           planning.read_text() if planning.is_file() else None)
     if cfg.tracking.enabled:
         # the report goes to MLflow before it is written in place: report.md means "all done"
         with tempfile.TemporaryDirectory() as tmp:
-            draft = Path(tmp) / REPORT_FILE
+            draft = Path(tmp) / REPORT
             draft.write_text(report)
-            track_sweep(cfg, [point_name(k, b) for k, b in points], read_point_metrics(exp_dir, *reference),
-                        {"sweep_summary": summary}, [(exp_dir / SUMMARY_FILE, ""), (draft, "")])
-    write_text(report, exp_dir / REPORT_FILE)
+            track_sweep(cfg, exp, [point_name(k, b) for k, b in points], read_point_metrics(exp, *reference),
+                        {"sweep_summary": summary}, [(exp.summary, ""), (draft, "")])
+    write_text(report, exp.report)
 
 
 if __name__ == "__main__":

@@ -2,22 +2,22 @@
 
 Serves the store of ``tracking.uri`` / ``MLFLOW_TRACKING_URI`` / ``<project>/mlflow.db``
 (the same one the pipeline logs to, whatever the working directory) on
-``tracking.ui_host``:``tracking.ui_port`` until interrupted. Artifacts are read from
-where the runs put them (the experiments' absolute artifact locations).
+``tracking.ui_host``:``tracking.ui_port`` until interrupted, and prints the address of the
+experiment's page. Artifacts are read from where the runs put them (the experiments'
+absolute artifact locations).
 """
 
 import os
 import sys
 
-import hydra
 from omegaconf import DictConfig
 
-import aff.config
+from aff.apps import stage_app
+from aff.paths import ExperimentPaths
 
 
-@hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
-def main(cfg: DictConfig) -> None:
-    aff.config.validate(cfg)
+@stage_app
+def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     from aff import track
 
     uri, root = track.configured_store(cfg.tracking)
@@ -25,7 +25,11 @@ def main(cfg: DictConfig) -> None:
                "--host", cfg.tracking.ui_host, "--port", str(cfg.tracking.ui_port), "--workers", "1"]
     if root is not None:
         command += ["--default-artifact-root", root]
-    print(f"MLflow UI on http://{cfg.tracking.ui_host}:{cfg.tracking.ui_port} over {uri}", file=sys.stderr, flush=True)
+    ui = f"http://{cfg.tracking.ui_host}:{cfg.tracking.ui_port}"
+    _, experiment_id = track.ensure_experiment(cfg.exp_name, uri, root)
+    # MLflow 3.18 opens an experiment on its GenAI page unless the address says otherwise
+    print(f"MLflow UI on {ui} over {uri}; experiment {cfg.exp_name}: {track.experiment_page(ui, experiment_id)}",
+          file=sys.stderr, flush=True)
     # replace this process: Ctrl-C and signals go straight to the server
     os.execv(sys.executable, command)
 

@@ -63,11 +63,6 @@ def shard_metadata(camera: CameraModel, config_hash: str, versions: dict[str, st
     }
 
 
-def read_camera(path: str | os.PathLike) -> CameraModel:
-    """The camera model stored in a shard's metadata (clear error if missing or bad)."""
-    return _camera(_open(path), path)
-
-
 def _camera(pf: pq.ParquetFile, path: str | os.PathLike) -> CameraModel:
     meta = pf.schema_arrow.metadata or {}
     if META_CAMERA not in meta:

@@ -8,5 +8,5 @@ sweep summary and the report.
 - ``figures``: the PNGs of one point
 - ``point``: one sweep point from learning's outputs to tables, figures and metrics
 - ``summary``, ``report``: the sweep summary and ``report.md``; ``paper_numbers``: the paper's tables
-- ``tracking``: what goes into MLflow (via ``aff.track``); ``files``: output names; ``config``: checks
+- ``tracking``: what goes into MLflow (via ``aff.track``); output names are in ``aff.paths``; ``config``: checks
 """

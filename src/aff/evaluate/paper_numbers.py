@@ -8,7 +8,6 @@ from __future__ import annotations
 
 TEST_ROWS = 4288
 OBJECT_K = 7
-EFFECT_K = 5
 BOTTLENECK = 3
 
 # Table 1: argmax accuracy on the test split.

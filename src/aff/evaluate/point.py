@@ -26,12 +26,11 @@ from tqdm import tqdm
 from aff.data.atomic import write_text
 from aff.data.shards import ACTIONS
 from aff.evaluate import figures, metrics, queries, tables
-from aff.evaluate.files import FIGURES_DIR, METRICS_FILE, TABLES_DIR
-from aff.learn import layout
 from aff.learn.bayesnet import AffordanceNetwork, effect_table
-from aff.learn.categories import load_model
-from aff.learn.inputs import action_index, effect_category_columns, object_columns, read_features
+from aff.learn.categories import kmeans_space, load_model, load_space_model
+from aff.learn.inputs import action_index, effect_category_columns, object_columns, read_inputs
 from aff.learn.svm import baseline_xy, load_baseline
+from aff.paths import SHARED_BASELINES, ExperimentPaths, PointPaths, point_name
 
 PathLike = str | os.PathLike
 
@@ -67,25 +66,32 @@ class EvalSettings:
 class PointInputs:
     """Where learning left what one point needs."""
 
-    features: Path
-    point_dir: Path
-    svm_dir: Path
-    ae_dir: Path
+    exp: ExperimentPaths
+    object_k: int
+    bottleneck: int
     space: str  # cluster.space: ae | pca | raw
+    learn_inputs: Mapping  # the config's inputs section (object_set, vanished_effect), as learning read it
 
-    @classmethod
-    def of(cls, features: PathLike, exp_dir: PathLike, object_k: int, bottleneck: int, space: str) -> "PointInputs":
-        return cls(Path(features), layout.point_dir(exp_dir, object_k, bottleneck), layout.svm_dir(exp_dir),
-                   layout.autoencoder_dir(exp_dir, bottleneck), space)
+    @property
+    def features(self) -> Path:
+        return self.exp.features
+
+    @property
+    def point(self) -> PointPaths:
+        return self.exp.point(self.object_k, self.bottleneck)
+
+    @property
+    def latent(self) -> Path:
+        return self.exp.latent(self.bottleneck)
 
     def svm_path(self, name: str) -> Path:
-        """The shared baselines are in ``svm_dir``, the one that needs object categories in ``point_dir``."""
-        return (self.svm_dir if name in layout.SHARED_BASELINES else self.point_dir) / layout.svm_file(name)
+        """The shared baselines are in the experiment's ``svm/``, the one that needs object categories in the point."""
+        return self.exp.shared_svm(name) if name in SHARED_BASELINES else self.point.svm
 
     def required(self) -> list[Path]:
-        paths = [self.features, self.point_dir / layout.CATEGORIES, self.point_dir / layout.NETWORK]
+        paths = [self.features, self.point.categories, self.point.object_model, self.point.network]
         paths += [self.svm_path(name) for name in SVM_FOR.values()]
-        paths.append(self.ae_dir / layout.LATENT if self.space == "ae" else self.point_dir / layout.OBJECT_SPACE)
+        paths.append(self.latent if self.space == "ae" else self.point.object_space)
         return paths
 
     def check(self) -> None:
@@ -97,12 +103,12 @@ class PointInputs:
 def _rows(inputs: PointInputs) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """All rows of the features (learning columns), their categories and their ground
     truth, aligned row by row."""
-    features = read_features(inputs.features)
+    features = read_inputs(inputs.features, inputs.learn_inputs)
     truth = pd.read_parquet(inputs.features, columns=["interaction_id", "object_type"])
-    categories = pd.read_parquet(inputs.point_dir / layout.CATEGORIES)
+    categories = pd.read_parquet(inputs.point.categories)
     ids = features["interaction_id"]
     if not ids.isin(categories["interaction_id"]).all():
-        raise ValueError(f"{inputs.point_dir / layout.CATEGORIES}: lacks rows of {inputs.features}; "
+        raise ValueError(f"{inputs.point.categories}: lacks rows of {inputs.features}; "
                          "rerun the learning stage of this point")
     if not (features["split"] == "test").any():
         raise ValueError(f"{inputs.features}: no rows with split == 'test'; the tables need a test split")
@@ -112,12 +118,17 @@ def _rows(inputs: PointInputs) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame
 
 
 def _latent(inputs: PointInputs, features: pd.DataFrame) -> tuple[np.ndarray, str]:
+    """The object space as the point's K-means saw it (standardised when ``cluster.standardize``)."""
     if inputs.space == "ae":
-        latent = pd.read_parquet(inputs.ae_dir / layout.LATENT).set_index("interaction_id")
+        latent = pd.read_parquet(inputs.latent).set_index("interaction_id")
         z_cols = [c for c in latent.columns if c.startswith("z_")]
-        return latent.reindex(features["interaction_id"])[z_cols].to_numpy(dtype=float), "autoencoder latent space"
-    model = load_model(inputs.point_dir / layout.OBJECT_SPACE)
-    return model.transform(features[object_columns(features)].to_numpy(dtype=float)), f"{inputs.space} object space"
+        z, name = latent.reindex(features["interaction_id"])[z_cols].to_numpy(dtype=float), "autoencoder latent space"
+    else:
+        model = load_space_model(inputs.point.object_space, inputs.learn_inputs["object_set"])
+        z, name = model.transform(features[object_columns(features)].to_numpy(dtype=float)), f"{inputs.space} object space"
+    kmeans = load_model(inputs.point.object_model)
+    scaled = kmeans_space(kmeans, z)
+    return scaled, (f"{name}, standardised" if scaled is not z else name)
 
 
 def ground_truth_tables(categories: pd.DataFrame, truth: pd.DataFrame, actions: np.ndarray) -> dict[str, pd.DataFrame]:
@@ -148,23 +159,24 @@ def evaluate_point(inputs: PointInputs, out_dir: PathLike, settings: EvalSetting
     everything else, tracking included, has succeeded.
     """
     inputs.check()
-    out_dir = Path(out_dir)
-    progress = tqdm(total=4, desc=f"evaluate {inputs.point_dir.parent.name}/{inputs.point_dir.name}", file=sys.stderr)
+    out = PointPaths(Path(out_dir))
+    progress = tqdm(total=4, desc=f"evaluate {point_name(inputs.object_k, inputs.bottleneck)}", file=sys.stderr)
     all_features, all_categories, all_truth = _rows(inputs)
     all_actions = action_index(all_features)
     test = (all_features["split"] == "test").to_numpy()
     features, categories = all_features[test].reset_index(drop=True), all_categories[test].reset_index(drop=True)
     rows = {"object": categories["object_category"].to_numpy(np.int64), "action": all_actions[test],
             "effect": categories["effect_category"].to_numpy(np.int64)}
-    network = AffordanceNetwork.load(inputs.point_dir / layout.NETWORK)
+    network = AffordanceNetwork.load(inputs.point.network)
     answers = queries.ask(network, rows)
     tuples = queries.ask_tuples(network, rows)
     progress.update()
 
     svm = {}
     for question, name in SVM_FOR.items():
-        X, y = baseline_xy(name, features, categories)
-        svm[question] = (y, np.asarray(load_baseline(inputs.svm_path(name)).predict(X), dtype=np.int64))
+        X, y = baseline_xy(name, features, categories, object_set=inputs.learn_inputs["object_set"])
+        model = load_baseline(inputs.svm_path(name), inputs.learn_inputs)
+        svm[question] = (y, np.asarray(model.predict(X), dtype=np.int64))
     progress.update()
 
     point_tables = tables.point_tables(answers, tuples, svm, settings.thresholds, settings.calibration_bins,
@@ -172,14 +184,14 @@ def evaluate_point(inputs: PointInputs, out_dir: PathLike, settings: EvalSetting
     point_tables.update(ground_truth_tables(all_categories, all_truth, all_actions))
     for name, table in point_tables.items():
         keep_index = name.startswith("confusion_")
-        write_text(table.to_csv(index=keep_index), out_dir / TABLES_DIR / f"{name}.csv")
+        write_text(table.to_csv(index=keep_index), out.table(name))
     flat = tables.flat_metrics(point_tables)
     quality = point_tables["cluster_quality"].set_index("metric")["value"]
     flat.update({f"object_{k}": float(v) for k, v in quality.items() if k != "n_rows"})
     flat["n_test"] = float(len(features))
     progress.update()
 
-    fig_dir = out_dir / FIGURES_DIR
+    fig_dir = out.figures_dir
     # the figures describe the categories, so they show every row (subsampled), not only the test split
     latent, space_name = _latent(inputs, all_features)
     figures.latent_space(latent, all_categories["object_category"].to_numpy(), all_truth["object_type"].to_numpy(),
@@ -199,19 +211,18 @@ def evaluate_point(inputs: PointInputs, out_dir: PathLike, settings: EvalSetting
 
 
 def write_metrics(values: Mapping[str, float], out_dir: PathLike) -> Path:
-    path = Path(out_dir) / METRICS_FILE
+    path = PointPaths(Path(out_dir)).metrics
     write_text(json.dumps(dict(sorted(values.items())), indent=1, allow_nan=True), path)
     return path
 
 
-def model_artifacts(inputs: PointInputs, exp_dir: PathLike) -> list[tuple[Path, str]]:
+def model_artifacts(inputs: PointInputs) -> list[tuple[Path, str]]:
     """(local path, MLflow artifact folder) of every model the point's numbers came from."""
-    files = [(inputs.point_dir / name, "models/point") for name in
-             (layout.NETWORK, layout.OBJECT_MODEL, layout.CATEGORIES, layout.CONFIG, layout.OBJECT_SPACE,
-              layout.svm_file("object_from_effect_action"))]
-    files += [(inputs.svm_path(name), "models/svm") for name in layout.SHARED_BASELINES]
-    effects = layout.effects_dir(exp_dir)
-    files += [(effects / layout.EFFECT_MODEL, "models/effects")]
+    point, exp = inputs.point, inputs.exp
+    files = [(path, "models/point") for path in
+             (point.network, point.object_model, point.categories, point.config, point.object_space, point.svm)]
+    files += [(inputs.svm_path(name), "models/svm") for name in SHARED_BASELINES]
+    files += [(exp.effect_model, "models/effects")]
     if inputs.space == "ae":
-        files += [(inputs.ae_dir / name, "models/autoencoder") for name in (layout.AE_MODEL, layout.AE_LOSS)]
+        files += [(path, "models/autoencoder") for path in (exp.ae_model(inputs.bottleneck), exp.ae_loss(inputs.bottleneck))]
     return [(p, a) for p, a in files if p.is_file()]

@@ -16,13 +16,13 @@ from typing import Mapping
 import pandas as pd
 
 from aff.evaluate import paper_numbers as paper
-from aff.evaluate.files import FIGURES, FIGURES_DIR, TABLES_DIR
 from aff.evaluate.queries import FULL_QUESTIONS
-from aff.learn import layout
+from aff.markdown import table as _markdown
+from aff.paths import FIGURES_DIR, POINT_FIGURES, ExperimentPaths, PointPaths
 
 
 def read_tables(point_dir: str | os.PathLike) -> dict[str, pd.DataFrame]:
-    folder = Path(point_dir) / TABLES_DIR
+    folder = PointPaths(Path(point_dir)).tables_dir
     return {p.stem: pd.read_csv(p) for p in sorted(folder.glob("*.csv"))}
 
 
@@ -42,23 +42,6 @@ def _compare(ours: float, theirs: float, n: int) -> str:
     if ours < theirs - margin:
         return "lower than"
     return "within twice our standard error of"
-
-
-def _markdown(df: pd.DataFrame) -> str:
-    cols = [str(c) for c in df.columns]
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for row in df.itertuples(index=False):
-        lines.append("| " + " | ".join(_cell(v) for v in row) + " |")
-    return "\n".join(lines)
-
-
-def _cell(v) -> str:
-    if not isinstance(v, float):
-        return str(v)
-    if math.isnan(v):
-        return ""
-    # counts that share a float column with fractions (n_rows, tuples searched) stay whole
-    return f"{v:.0f}" if v.is_integer() and abs(v) >= 1000 else f"{v:.4g}"
 
 
 def _majority(confusion: pd.DataFrame) -> float:
@@ -163,17 +146,21 @@ def _cluster_words(quality: Mapping[str, float]) -> str:
             "clustering, not recognition of object types.")
 
 
-def build_report(exp_name: str, exp_dir: str | os.PathLike, reference: tuple[int, int], summary: pd.DataFrame,
+def _link(path: Path, exp: ExperimentPaths) -> str:
+    """``path`` relative to the report's folder (a variant's report links to the base run's figures)."""
+    return os.path.relpath(path, exp.report.parent)
+
+
+def build_report(exp_name: str, exp: ExperimentPaths, reference: tuple[int, int], summary: pd.DataFrame,
                  svm_settings: Mapping, planning: str | None = None) -> str:
     """The report's markdown; ``svm_settings`` is the ``svm`` config group the SVMs were fitted with,
     ``planning`` the planning stage's markdown section (``planning/planning.md``) if it ran."""
-    exp_dir = Path(exp_dir)
     k, b = reference
-    point_dir = layout.point_dir(exp_dir, k, b)
+    point_dir = exp.point(k, b).evaluated_dir
     t = read_tables(point_dir)
     n = int(t["table1_argmax"]["n_rows"].iloc[0])
     quality = t["cluster_quality"].set_index("metric")["value"].to_dict()
-    rel = point_dir.relative_to(exp_dir)
+    rel = Path(_link(point_dir, exp))
     t1, notes1 = _table1(t, n)
     t3, note3 = _table3(t)
     t4, t5, notes45 = _tables45(t, n)
@@ -211,10 +198,10 @@ def build_report(exp_name: str, exp_dir: str | os.PathLike, reference: tuple[int
         planning.strip() if planning else "## Planning with the learned affordances\n\n"
         "The planning stage has not run (python -m aff.apps.plan).", "",
         "## Figures",
-        "", "- [one interaction: the scene and its range images](figures/scene.png)",
-        "- [Fig. 4: one cylinder's features](figures/features_cylinder.png), "
-        "[mean features per object type](figures/features_by_object.png)",
-        *[f"- [{caption}]({rel / FIGURES_DIR / name})" for name, caption in FIGURES.items()], "",
+        "", f"- [one interaction: the scene and its range images]({_link(exp.scene_figure, exp)})",
+        f"- [Fig. 4: one cylinder's features]({_link(exp.feature_figures[0], exp)}), "
+        f"[mean features per object type]({_link(exp.feature_figures[1], exp)})",
+        *[f"- [{caption}]({rel / FIGURES_DIR / name})" for name, caption in POINT_FIGURES.items()], "",
         "## Where our numbers differ from the paper's, and why",
         "",
         *_differences(t, n, quality, svm_settings),

@@ -8,14 +8,8 @@ from typing import Iterable, Mapping
 import pandas as pd
 from omegaconf import DictConfig
 
-import aff.config
 from aff import track
-from aff.evaluate.files import FIGURES_DIR, TABLES_DIR
-
-
-def point_name(object_k: int, bottleneck: int) -> str:
-    """The run name and ``aff.point`` tag of a sweep point (its folder below ``sweep/``)."""
-    return f"object_k~{object_k}/bottleneck~{bottleneck}"
+from aff.paths import ExperimentPaths, point_name
 
 
 def _mlflow_tables(tables: Mapping[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
@@ -27,21 +21,27 @@ def _mlflow_tables(tables: Mapping[str, pd.DataFrame]) -> dict[str, pd.DataFrame
     return out
 
 
-def track_point(cfg: DictConfig, point_dir: Path, values: Mapping[str, float], tables: Mapping[str, pd.DataFrame],
-                models: Iterable[tuple[Path, str]]) -> str:
+def track_point(cfg: DictConfig, exp: ExperimentPaths, values: Mapping[str, float],
+                tables: Mapping[str, pd.DataFrame], models: Iterable[tuple[Path, str]]) -> str:
+    """The point's run in its evaluation's variant (``exp.variant("evaluate_point")``)."""
     uri, artifacts = track.configured_store(cfg.tracking)
-    params = track.flatten(aff.config.to_container(cfg))
-    files = [(Path(point_dir) / FIGURES_DIR, "figures"), (Path(point_dir) / TABLES_DIR, "tables_csv"), *models]
-    return track.log_point(cfg.exp_name, point_name(cfg.cluster.object_k, cfg.ae.bottleneck), params, values,
-                           _mlflow_tables(tables), files, uri=uri, artifact_location=artifacts)
+    k, b = cfg.cluster.object_k, cfg.ae.bottleneck
+    point = exp.point(k, b)
+    files = [(point.figures_dir, "figures"), (point.tables_dir, "tables_csv"), *models]
+    # the run's ``aff.point`` tag: the point's folder below ``sweep/``
+    return track.log_point(cfg.exp_name, point_name(k, b), track.run_params(cfg, exp, "evaluate_point"), values,
+                           _mlflow_tables(tables), files, uri=uri, artifact_location=artifacts,
+                           variant=exp.variant("evaluate_point"))
 
 
-def track_sweep(cfg: DictConfig, points: Iterable[str], values: Mapping[str, float],
+def track_sweep(cfg: DictConfig, exp: ExperimentPaths, points: Iterable[str], values: Mapping[str, float],
                 tables: Mapping[str, pd.DataFrame], files: Iterable[tuple[Path, str]]) -> str:
+    """The summary's parent run in its variant; its children are the runs of ``points``
+    evaluated for this run (``exp.variant("evaluate_point")``), never another variant's."""
     uri, artifacts = track.configured_store(cfg.tracking)
-    params = track.flatten(aff.config.to_container(cfg))
-    return track.log_sweep(cfg.exp_name, points, params, values, _mlflow_tables(tables), files, uri=uri,
-                           artifact_location=artifacts)
+    return track.log_sweep(cfg.exp_name, points, track.run_params(cfg, exp, "summarize"), values,
+                           _mlflow_tables(tables), files, uri=uri, artifact_location=artifacts,
+                           variant=exp.variant("summarize"), points_variant=exp.variant("evaluate_point"))
 
 
 def create_store(cfg: DictConfig) -> tuple[str, str]:

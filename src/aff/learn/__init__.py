@@ -12,8 +12,9 @@ Public API, by module (each module's docstring has the details):
 - ``aff.learn.autoencoder``: ``layer_widths``, ``AutoencoderEmbedding`` (fit /
   transform / reconstruct / save / load).
 - ``aff.learn.categories``: effect and object K-means, ``load_model``.
-- ``aff.learn.inputs``: ``read_features`` (checks the features contract), ``train_mask``.
-- ``aff.learn.layout``: where every stage writes (``effects_dir``, ``autoencoder_dir``,
-  ``svm_dir``, ``point_dir`` and the file names inside them).
-- ``aff.learn.stages``: the four stage functions the Hydra apps call.
+- ``aff.learn.inputs``: ``read_features`` (checks the features contract), ``train_mask``;
+  the views of the ``inputs`` config section: ``object_view`` (``inputs.object_set``),
+  ``effect_view`` (``inputs.vanished_effect``), ``read_inputs`` (read, then the effect view).
+- ``aff.learn.stages``: the four stage functions the Hydra apps call (where they write:
+  ``aff.paths``).
 """

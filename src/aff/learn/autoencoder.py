@@ -11,9 +11,16 @@ of the data it is fitted on (constant columns get scale 1), holds out ``val_frac
 of it for early stopping (the best validation epoch's weights are kept) and trains on
 mean squared reconstruction error of the standardised features. ``history_`` has one
 (epoch, train_loss, val_loss) per epoch. Training is repeatable on CPU: seeded
-initialisation and shuffling, deterministic algorithms, ``num_threads`` threads.
+initialisation and shuffling, deterministic algorithms (torch's thread count is the
+process's: ``aff.apps.stage_app`` sets it from the job's threads).
 ``save`` writes a dict of the state dict, the scaler and the constructor parameters,
 loadable with ``torch.load(path, weights_only=True)``; ``load`` rebuilds the model.
+
+``object_set`` (``inputs.object_set``) is a constructor parameter, saved with the model:
+``fit``, ``transform`` and ``reconstruct`` take initial-feature states in contract order
+(43 columns for 18 bins) and apply ``aff.learn.inputs.object_view`` themselves, so the
+network's input width is the set's (37 for ``shape``); ``reconstruct`` returns the view.
+``load(path, object_set=...)`` refuses a model fitted on another object set.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from torch import nn
 from tqdm import tqdm
 
 from aff.data.atomic import atomic_path
+from aff.learn.inputs import check_object_set, object_state_view
 
 ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU, "sigmoid": nn.Sigmoid}
 _FORMAT = "aff.AutoencoderEmbedding/1"
@@ -65,7 +73,7 @@ class _Network(nn.Module):
 class AutoencoderEmbedding:
     def __init__(self, bottleneck: int = 3, activation: str = "relu", optimizer: str = "adam", lr: float = 1e-3,
                  weight_decay: float = 0.0, batch_size: int = 256, max_epochs: int = 300, patience: int = 15,
-                 min_delta: float = 0.0, val_fraction: float = 0.1, seed: int = 0, num_threads: int = 1,
+                 min_delta: float = 0.0, val_fraction: float = 0.1, seed: int = 0, object_set: str = "all",
                  progress: bool = True):
         self.bottleneck = bottleneck
         self.activation = activation
@@ -78,16 +86,18 @@ class AutoencoderEmbedding:
         self.min_delta = min_delta
         self.val_fraction = val_fraction
         self.seed = seed
-        self.num_threads = num_threads
+        self.object_set = object_set
         self.progress = progress
 
     def get_params(self) -> dict:
         return {k: getattr(self, k) for k in ("bottleneck", "activation", "optimizer", "lr", "weight_decay",
                                               "batch_size", "max_epochs", "patience", "min_delta",
-                                              "val_fraction", "seed", "num_threads")}
+                                              "val_fraction", "seed", "object_set")}
 
     def fit(self, X: np.ndarray) -> "AutoencoderEmbedding":
         X = np.asarray(X, dtype=np.float64)
+        self.n_features_in_ = X.shape[1] if X.ndim == 2 else 0
+        X = object_state_view(X, self.object_set)
         if self.activation not in ACTIVATIONS:
             raise ValueError(f"activation {self.activation!r} unknown; expected one of {list(ACTIVATIONS)}")
         if self.optimizer not in ("adam", "sgd"):
@@ -101,11 +111,10 @@ class AutoencoderEmbedding:
         scale = X.std(axis=0)
         self.scale_ = np.where(scale > 0, scale, 1.0)
 
-        torch.set_num_threads(self.num_threads)
         torch.use_deterministic_algorithms(True)
         torch.manual_seed(self.seed)
         generator = torch.Generator().manual_seed(self.seed)
-        data = self._standardised(X)
+        data = self._standardised(X, view=False)
         order = torch.randperm(len(data), generator=generator)
         val, train = data[order[:n_val]], data[order[n_val:]]
 
@@ -142,8 +151,12 @@ class AutoencoderEmbedding:
         self.module_.eval()
         return self
 
-    def _standardised(self, X: np.ndarray) -> torch.Tensor:
+    def _standardised(self, X: np.ndarray, view: bool = True) -> torch.Tensor:
         X = np.asarray(X, dtype=np.float64)
+        if view:
+            if X.ndim != 2 or X.shape[1] != self.n_features_in_:
+                raise ValueError(f"expected an array of shape (n, {self.n_features_in_}), got {X.shape}")
+            X = object_state_view(X, self.object_set)
         if X.ndim != 2 or X.shape[1] != self.widths_[0]:
             raise ValueError(f"expected an array of shape (n, {self.widths_[0]}), got {X.shape}")
         return torch.as_tensor((X - self.mean_) / self.scale_, dtype=torch.float32)
@@ -160,7 +173,7 @@ class AutoencoderEmbedding:
 
     @torch.no_grad()
     def reconstruct(self, X: np.ndarray) -> np.ndarray:
-        """Reconstruction in the original feature units."""
+        """Reconstruction of the object view, in its feature units."""
         out = self.module_(self._standardised(X)).numpy().astype(np.float64)
         return out * self.scale_ + self.mean_
 
@@ -169,6 +182,7 @@ class AutoencoderEmbedding:
             "format": _FORMAT,
             "params": self.get_params(),
             "widths": list(self.widths_),
+            "n_features_in": int(self.n_features_in_),
             "scaler_mean": torch.as_tensor(self.mean_),
             "scaler_scale": torch.as_tensor(self.scale_),
             "state_dict": self.module_.state_dict(),
@@ -177,12 +191,16 @@ class AutoencoderEmbedding:
             torch.save(blob, tmp)
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> "AutoencoderEmbedding":
+    def load(cls, path: str | os.PathLike, object_set: str | None = None) -> "AutoencoderEmbedding":
+        """The model saved at ``path``; with ``object_set``, a ConfigError unless it was fitted on that set."""
         blob = torch.load(path, weights_only=True)
         if blob.get("format") != _FORMAT:
             raise ValueError(f"{path}: not an autoencoder file (format {blob.get('format')!r}, expected {_FORMAT!r})")
         model = cls(**blob["params"])
+        if object_set is not None:
+            check_object_set(model.object_set, object_set, f"the autoencoder {path}")
         model.widths_ = list(blob["widths"])
+        model.n_features_in_ = int(blob.get("n_features_in", model.widths_[0]))
         model.mean_ = blob["scaler_mean"].numpy()
         model.scale_ = blob["scaler_scale"].numpy()
         model.module_ = _Network(model.widths_, model.activation)

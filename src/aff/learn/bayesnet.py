@@ -43,7 +43,7 @@ import pandas as pd
 
 from aff.data.atomic import write_text
 from aff.data.shards import ACTIONS
-from aff.learn.config import ESTIMATORS, PRIOR_TYPES
+from aff.schema import ESTIMATORS, PRIOR_TYPES
 
 VARIABLES = ("object", "action", "effect")
 _FORMAT = "aff.AffordanceNetwork/1"

@@ -9,8 +9,10 @@ Fit once what the sweep (object K x bottleneck) does not change, then per point:
    K-means, ``categories.parquet``, the Bayesian network, SVM (b), the resolved config
 
 Every model is fitted on the train split only; categories are predicted for every row.
-The section arguments are the config groups as mappings (``cfg.cluster`` etc.). Every
-file is written atomically; data-dependent limits are checked before any fitting.
+The section arguments are the config groups as mappings (``cfg.cluster`` etc.); every
+stage gets ``inputs`` (``cfg.inputs``): effects are read through ``inputs.vanished_effect``
+and object features through ``inputs.object_set`` (``aff.learn.inputs``). Every file is
+written atomically; data-dependent limits are checked before any fitting.
 """
 
 from __future__ import annotations
@@ -27,65 +29,92 @@ from tqdm import tqdm
 
 from aff.config import require
 from aff.data.atomic import write_parquet, write_text
-from aff.learn import layout
 from aff.learn.autoencoder import AutoencoderEmbedding
 from aff.learn.bayesnet import AffordanceNetwork
-from aff.learn.categories import effect_model, kmeans, labels, load_model, save_model, space_model
-from aff.learn.inputs import (action_index, check_k, effect_category_columns, object_columns, read_features,
-                              train_mask)
-from aff.learn.layout import SHARED_BASELINES
+from aff.learn.categories import effect_model, labels, load_model, object_model, save_model, space_model
+from aff.learn.inputs import (
+    action_index,
+    check_k,
+    effect_category_columns,
+    n_object_inputs,
+    object_columns,
+    read_features,
+    read_inputs,
+    train_mask,
+)
 from aff.learn.svm import BaselineSVM, baseline_xy, save_baseline
+from aff.paths import (
+    AE_LOSS,
+    AE_MODEL,
+    CATEGORIES,
+    CONFIG,
+    EFFECT_CATEGORIES,
+    EFFECT_MODEL,
+    LATENT,
+    NETWORK,
+    OBJECT_MODEL,
+    OBJECT_SPACE,
+    POINT_BASELINE,
+    SHARED_BASELINES,
+    svm_file,
+)
 
 PathLike = str | os.PathLike
 
 
-def learn_effects(features: PathLike, out_dir: PathLike, cluster: Mapping) -> None:
-    df = read_features(features)
+def learn_effects(features: PathLike, out_dir: PathLike, cluster: Mapping, *, inputs: Mapping) -> None:
+    df = read_inputs(features, inputs)
     train = train_mask(df)
     check_k("cluster.effect_k", cluster["effect_k"], int(train.sum()))
     X = df[effect_category_columns()].to_numpy(dtype=np.float64)
     model = effect_model(cluster["effect_k"], cluster["n_init"], cluster["max_iter"], cluster["seed"]).fit(X[train])
     out_dir = Path(out_dir)
-    save_model(model, out_dir / layout.EFFECT_MODEL)
-    _write_ids(df, {"effect_category": labels(model, X)}, out_dir / layout.EFFECT_CATEGORIES)
+    save_model(model, out_dir / EFFECT_MODEL)
+    _write_ids(df, {"effect_category": labels(model, X)}, out_dir / EFFECT_CATEGORIES)
 
 
-def learn_autoencoder(features: PathLike, out_dir: PathLike, ae: Mapping) -> None:
+def learn_autoencoder(features: PathLike, out_dir: PathLike, ae: Mapping, *, inputs: Mapping) -> None:
+    """Reads ``inputs.object_set`` alone (no effects: ``aff.config.STAGES``)."""
     df = read_features(features)
-    cols = object_columns(df)
-    require(ae["bottleneck"] < len(cols), "ae.bottleneck", ae["bottleneck"],
-            f"an integer below the {len(cols)} object features of {features}")
-    X = df[cols].to_numpy(dtype=np.float64)
-    model = AutoencoderEmbedding(**{k: ae[k] for k in AutoencoderEmbedding().get_params()}).fit(X[train_mask(df)])
+    n_inputs = n_object_inputs(df, inputs["object_set"])
+    require(ae["bottleneck"] < n_inputs, "ae.bottleneck", ae["bottleneck"],
+            f"an integer below the {n_inputs} object features of {features} (inputs.object_set = "
+            f"{inputs['object_set']!r})")
+    X = df[object_columns(df)].to_numpy(dtype=np.float64)
+    params = {k: ae[k] for k in AutoencoderEmbedding().get_params() if k != "object_set"}
+    model = AutoencoderEmbedding(**params, object_set=inputs["object_set"]).fit(X[train_mask(df)])
     out_dir = Path(out_dir)
-    model.save(out_dir / layout.AE_MODEL)
+    model.save(out_dir / AE_MODEL)
     loss = pd.DataFrame(model.history_, columns=["epoch", "train_loss", "val_loss"])
-    write_text(loss.to_csv(index=False), out_dir / layout.AE_LOSS)
+    write_text(loss.to_csv(index=False), out_dir / AE_LOSS)
     z = model.transform(X)
-    _write_ids(df, {f"z_{i}": z[:, i] for i in range(z.shape[1])}, out_dir / layout.LATENT)
+    _write_ids(df, {f"z_{i}": z[:, i] for i in range(z.shape[1])}, out_dir / LATENT)
 
 
-def learn_svms(features: PathLike, effects_dir: PathLike, out_dir: PathLike, svm: Mapping) -> None:
-    df = read_features(features)
+def learn_svms(features: PathLike, effects_dir: PathLike, out_dir: PathLike, svm: Mapping, *, inputs: Mapping) -> None:
+    df = read_inputs(features, inputs)
     categories = _read_effect_categories(effects_dir, df)
     train = df[train_mask(df)]
     for name in tqdm(SHARED_BASELINES, desc="svm baselines", file=sys.stderr):
-        X, y = baseline_xy(name, train, categories)
-        save_baseline(svm_from_config(svm).fit(X, y), Path(out_dir) / layout.svm_file(name))
+        X, y = baseline_xy(name, train, categories, object_set=inputs["object_set"])
+        save_baseline(svm_from_config(svm).fit(X, y), Path(out_dir) / svm_file(name), inputs)
 
 
-def learn_point(features: PathLike, effects_dir: PathLike, ae_dir: PathLike | None, out_dir: PathLike, *, cluster: Mapping,
-                bottleneck: int, bn: Mapping, svm: Mapping, resolved_config: str) -> None:
-    """One sweep point; ``ae_dir`` is read only when ``cluster.space`` is ``ae``."""
-    df = read_features(features)
+def learn_point(features: PathLike, effects_dir: PathLike, ae_dir: PathLike | None, out_dir: PathLike, *,
+                inputs: Mapping, cluster: Mapping, bottleneck: int, bn: Mapping, svm: Mapping, record: str) -> None:
+    """One sweep point; ``ae_dir`` is read only when ``cluster.space`` is ``ae``. ``record`` (the
+    configuration the point depends on and its hash, as YAML) is written last, as ``config.yaml``.
+    The object K-means is fitted on the object space standardised when ``cluster.standardize``."""
+    df = read_inputs(features, inputs)
     train = train_mask(df)
     check_k("cluster.object_k", cluster["object_k"], int(train.sum()))
     effects = _read_effect_categories(effects_dir, df)
     out_dir = Path(out_dir)
 
-    space = _object_space(df, train, cluster, bottleneck, ae_dir, out_dir)
-    objects = kmeans(cluster["object_k"], cluster["n_init"], cluster["max_iter"], cluster["seed"]).fit(space[train])
-    save_model(objects, out_dir / layout.OBJECT_MODEL)
+    space = _object_space(df, train, inputs, cluster, bottleneck, ae_dir, out_dir)
+    objects = object_model(cluster["object_k"], cluster["n_init"], cluster["max_iter"], cluster["seed"],
+                           cluster["standardize"]).fit(space[train])
+    save_model(objects, out_dir / OBJECT_MODEL)
     categories = pd.DataFrame({
         "interaction_id": df["interaction_id"].to_numpy(),
         "object_category": labels(objects, space),
@@ -93,7 +122,7 @@ def learn_point(features: PathLike, effects_dir: PathLike, ae_dir: PathLike | No
         .reindex(df["interaction_id"]).to_numpy(dtype=np.int64),
     })
     _write_ids(df, {c: categories[c].to_numpy() for c in ("object_category", "effect_category")},
-               out_dir / layout.CATEGORIES)
+               out_dir / CATEGORIES)
 
     # the effect K actually fitted, so every effect state gets a CPT column even if unseen in train
     network = AffordanceNetwork(object_k=cluster["object_k"], effect_k=_effect_k(effects_dir),
@@ -102,17 +131,17 @@ def learn_point(features: PathLike, effects_dir: PathLike, ae_dir: PathLike | No
     network.fit(pd.DataFrame({"object": categories["object_category"][train],
                               "action": action_index(df)[train],
                               "effect": categories["effect_category"][train]}))
-    network.save(out_dir / layout.NETWORK)
+    network.save(out_dir / NETWORK)
 
-    X, y = baseline_xy("object_from_effect_action", df[train], categories)
-    save_baseline(svm_from_config(svm).fit(X, y), out_dir / layout.svm_file("object_from_effect_action"))
-    write_text(resolved_config, out_dir / layout.CONFIG)
+    X, y = baseline_xy("object_from_effect_action", df[train], categories, object_set=inputs["object_set"])
+    save_baseline(svm_from_config(svm).fit(X, y), out_dir / svm_file(POINT_BASELINE), inputs)
+    write_text(record, out_dir / CONFIG)
 
 
-def _object_space(df: pd.DataFrame, train: np.ndarray, cluster: Mapping, bottleneck: int, ae_dir: PathLike | None,
-                  out_dir: Path) -> np.ndarray:
+def _object_space(df: pd.DataFrame, train: np.ndarray, inputs: Mapping, cluster: Mapping, bottleneck: int,
+                  ae_dir: PathLike | None, out_dir: Path) -> np.ndarray:
     if cluster["space"] == "ae":
-        path = Path(ae_dir) / layout.LATENT
+        path = Path(ae_dir) / LATENT
         if not path.is_file():
             raise FileNotFoundError(f"{path}: latent codes missing; run the autoencoder stage for bottleneck {bottleneck}")
         latent = pd.read_parquet(path).set_index("interaction_id").reindex(df["interaction_id"])
@@ -120,17 +149,18 @@ def _object_space(df: pd.DataFrame, train: np.ndarray, cluster: Mapping, bottlen
         if list(latent.columns.drop("split")) != z_cols or latent[z_cols].isna().any().any():
             raise ValueError(f"{path}: expected columns {z_cols} for every interaction of the features file")
         return latent[z_cols].to_numpy(dtype=np.float64)
-    cols = object_columns(df)
-    require(cluster["space"] == "raw" or bottleneck < len(cols), "ae.bottleneck", bottleneck,
-            f"an integer below the {len(cols)} object features (PCA dimensions)")
-    X = df[cols].to_numpy(dtype=np.float64)
-    model = space_model(cluster["space"], bottleneck, cluster["seed"]).fit(X[train])
-    save_model(model, out_dir / layout.OBJECT_SPACE)
+    n_inputs = n_object_inputs(df, inputs["object_set"])
+    require(cluster["space"] == "raw" or bottleneck < n_inputs, "ae.bottleneck", bottleneck,
+            f"an integer below the {n_inputs} object features of inputs.object_set = {inputs['object_set']!r} "
+            "(PCA dimensions)")
+    X = df[object_columns(df)].to_numpy(dtype=np.float64)
+    model = space_model(cluster["space"], bottleneck, cluster["seed"], inputs["object_set"]).fit(X[train])
+    save_model(model, out_dir / OBJECT_SPACE)
     return model.transform(X)
 
 
 def _read_effect_categories(effects_dir: PathLike, df: pd.DataFrame) -> pd.DataFrame:
-    path = Path(effects_dir) / layout.EFFECT_CATEGORIES
+    path = Path(effects_dir) / EFFECT_CATEGORIES
     if not path.is_file():
         raise FileNotFoundError(f"{path}: effect categories missing; run the effects stage first")
     effects = pd.read_parquet(path)
@@ -142,7 +172,7 @@ def _read_effect_categories(effects_dir: PathLike, df: pd.DataFrame) -> pd.DataF
 
 
 def _effect_k(effects_dir: PathLike) -> int:
-    return int(load_model(Path(effects_dir) / layout.EFFECT_MODEL)[-1].n_clusters)
+    return int(load_model(Path(effects_dir) / EFFECT_MODEL)[-1].n_clusters)
 
 
 def svm_from_config(svm: Mapping) -> BaselineSVM:

@@ -12,7 +12,9 @@ name                            inputs                       target
 ``effect_from_object``          object                       effect_category
 ==============================  ===========================  =================
 
-where *object* = all ``init_*`` features (43), *effect* = all ``effect_*`` features (43),
+where *object* = the ``init_*`` features ``object_set`` (``inputs.object_set``) selects (all 43
+by default; ``aff.learn.inputs.object_view``), *effect* = all ``effect_*`` features (43; the
+caller applies ``inputs.vanished_effect`` with ``aff.learn.inputs.effect_view``),
 *action* = one-hot over ``aff.data.shards.ACTIONS`` (4 columns, that order), and *action*
 as a target is its index 0..3 in that order. ``baseline_xy(name, features_df,
 categories_df)`` assembles (X, y) for any rows, in ``features_df`` row order, so that
@@ -24,13 +26,16 @@ matched on ``interaction_id``.
 scikit-learn ``SVC`` on a stratified subsample of at most ``max_train_rows`` rows (exact
 RBF SVC on all ~38,000 paper-scale rows takes 10 s to 4 min per model here;
 ``benchmarks/bench_svm.py`` prints time and test accuracy of both). Models are persisted with
-joblib (``save_baseline`` / ``load_baseline``).
+joblib (``save_baseline`` / ``load_baseline``); ``save_baseline(model, path, inputs)`` records
+the ``inputs`` section the model was trained with (``inputs_``), and ``load_baseline(path,
+inputs)`` refuses a model trained with other inputs.
 """
 
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import Mapping
 
 import joblib
 import numpy as np
@@ -40,9 +45,10 @@ from sklearn.model_selection import train_test_split
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
+from aff.config import ConfigError
 from aff.data.atomic import atomic_path
 from aff.data.shards import ACTIONS
-from aff.learn.inputs import action_index, effect_columns, object_columns
+from aff.learn.inputs import action_index, effect_columns, object_inputs
 
 
 @dataclass(frozen=True)
@@ -65,14 +71,14 @@ def one_hot_actions(df: pd.DataFrame) -> np.ndarray:
     return np.eye(len(ACTIONS))[action_index(df)]
 
 
-def baseline_xy(name: str, features_df: pd.DataFrame,
-                categories_df: pd.DataFrame | None = None) -> tuple[np.ndarray, np.ndarray]:
+def baseline_xy(name: str, features_df: pd.DataFrame, categories_df: pd.DataFrame | None = None, *,
+                object_set: str = "all") -> tuple[np.ndarray, np.ndarray]:
     """Inputs and targets of baseline ``name`` for the rows of ``features_df``."""
     if name not in BASELINES:
         raise ValueError(f"SVM baseline {name!r} unknown; expected one of {list(BASELINES)}")
     spec = BASELINES[name]
     blocks = {
-        "object": lambda: features_df[object_columns(features_df)].to_numpy(dtype=np.float64),
+        "object": lambda: object_inputs(features_df, object_set),
         "effect": lambda: features_df[effect_columns(features_df)].to_numpy(dtype=np.float64),
         "action": lambda: one_hot_actions(features_df),
     }
@@ -125,14 +131,27 @@ class BaselineSVM(ClassifierMixin, BaseEstimator):
         return self.svc_.predict(self.scaler_.transform(np.asarray(X, dtype=np.float64)))
 
 
-def save_baseline(model: BaselineSVM, path: str | os.PathLike) -> None:
+# the inputs keys a baseline depends on, and their defaults (a model saved without inputs_ had these)
+INPUT_DEFAULTS = {"object_set": "all", "vanished_effect": "zeros"}
+
+
+def save_baseline(model: BaselineSVM, path: str | os.PathLike, inputs: Mapping | None = None) -> None:
+    """Persist ``model``, recording the ``inputs`` section (default: the contract's) as ``inputs_``."""
+    model.inputs_ = {k: (inputs or {}).get(k, default) for k, default in INPUT_DEFAULTS.items()}
     with atomic_path(path) as tmp:
         joblib.dump(model, tmp)
 
 
-def load_baseline(path: str | os.PathLike) -> BaselineSVM:
-    """A baseline written by :func:`save_baseline` (joblib: only load trusted files)."""
+def load_baseline(path: str | os.PathLike, inputs: Mapping | None = None) -> BaselineSVM:
+    """A baseline written by :func:`save_baseline` (joblib: only load trusted files); with
+    ``inputs``, a ConfigError unless it was trained with those ``inputs`` keys."""
     model = joblib.load(path)
     if not isinstance(model, BaselineSVM):
         raise ValueError(f"{path}: not a BaselineSVM (found {type(model).__name__})")
+    if inputs is not None:
+        saved = getattr(model, "inputs_", INPUT_DEFAULTS)
+        for key in INPUT_DEFAULTS:
+            if saved.get(key) != inputs[key]:
+                raise ConfigError(f"inputs.{key}", inputs[key],
+                                  f"{saved.get(key)!r}, what the SVM {path} was trained with; rerun its learning stage")
     return model

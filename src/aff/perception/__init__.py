@@ -36,6 +36,5 @@ hit inside the workspace box, at least ``table_margin`` above the table) -> remo
 ``gaussian_size`` Gaussian over the object's own pixels (``filters``) -> normals
 (``normals``) -> histograms (``histograms``).
 
-This package's ``__init__`` imports nothing: ``aff.perception.config`` is imported by the
-Snakefile at parse time and must stay light.
+This package's ``__init__`` imports nothing, so that importing one submodule stays light.
 """

@@ -1,7 +1,5 @@
 """Goal-directed action selection and multi-step planning with learned affordances.
 
-- ``one_step``: actions ranked by p(e | o, a), (action, object) tuples by p(a, o | e),
-  candidate sets by threshold.
 - ``goals``: goal regions in feature space (left / right / farther / lifted / gone).
 - ``model``: the one-step model protocol and its network and deterministic (SVM) forms.
 - ``search``: best-first planning in perceptual space as in [29], exhaustive search,

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aff.data.features import VISIBILITY_FEATURE, feature_names
-from aff.plan.config import GOAL_KINDS
+from aff.schema import GOAL_KINDS
 
 
 class UnknownGoal(ValueError):

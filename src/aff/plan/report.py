@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from aff.markdown import table
+from aff.paths import ExperimentPaths, point_name
 from aff.plan.closed_loop import POLICIES
 
 
@@ -39,14 +40,6 @@ def closed_loop_summary(episodes: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _table(df: pd.DataFrame, floats: str = "{:.3g}") -> str:
-    cells = df.astype(object).where(df.notna(), "")
-    fmt = [[floats.format(v) if isinstance(v, float) else str(v) for v in row] for row in cells.itertuples(index=False)]
-    head = "| " + " | ".join(df.columns) + " |"
-    rule = "|" + "|".join("---" for _ in df.columns) + "|"
-    return "\n".join([head, rule, *("| " + " | ".join(r) + " |" for r in fmt)])
-
-
 def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
     plan = cfg.plan
     return "\n".join([
@@ -65,7 +58,7 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         "`predicted_success` is the network's open-loop probability that the plan reaches the goal "
         "(0 when no plan is found); `svm` is the deterministic effect predictor of [29] as the one-step model.",
         "",
-        _table(search),
+        table(search, digits=3),
         "",
         f"### Closed loop in the simulator ({plan.episodes} fresh scenes per goal, threshold "
         f"{plan.threshold:g}, {'re-planning after every action' if plan.replan else 'open-loop plans'})",
@@ -74,15 +67,15 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         "`pose_success_rate`: the same goals judged on the simulator's ground-truth poses (a check on perception). "
         "`predicted_success` is the network's open-loop success probability of the first plan.",
         "",
-        _table(summary),
+        table(summary, digits=3),
         "",
     ])
 
 
-def log_to_mlflow(cfg, out_dir: str | Path, search: pd.DataFrame, summary: pd.DataFrame) -> str:
-    """One MLflow run ``planning/object_k~K/bottleneck~B`` in the experiment's store (a rerun
-    replaces it); returns its id."""
-    from aff import config as aff_config
+def log_to_mlflow(cfg, exp: ExperimentPaths, search: pd.DataFrame, summary: pd.DataFrame) -> str:
+    """One MLflow run ``planning/object_k~K/bottleneck~B`` of the plan stage's variant in the
+    experiment's store (``<variant>/planning/...`` for a variant; a rerun replaces only that
+    variant's); returns its id."""
     from aff import track
 
     plan = cfg.plan
@@ -90,11 +83,10 @@ def log_to_mlflow(cfg, out_dir: str | Path, search: pd.DataFrame, summary: pd.Da
     thresholded = search[search["search"] == "network"]
     metrics.update({f"node_fraction.{r.goal.split()[0]}.t{r.threshold:g}": r.node_fraction
                     for r in thresholded.itertuples()})
-    out_dir = Path(out_dir)
     uri, artifacts = track.configured_store(cfg.tracking)
     return track.log_point(
-        cfg.exp_name, f"planning/object_k~{plan.object_k}/bottleneck~{plan.bottleneck}",
-        track.flatten(aff_config.to_container(cfg)), metrics,
+        cfg.exp_name, f"planning/{point_name(plan.object_k, plan.bottleneck)}",
+        track.run_params(cfg, exp, "plan"), metrics,
         {"planning_search": search, "planning_closed_loop": summary},
-        [(out_dir / name, "planning") for name in ("search.csv", "closed_loop.csv", "episodes.csv")],
-        uri=uri, artifact_location=artifacts, role="planning")
+        [(path, "planning") for path in exp.planning_files],
+        uri=uri, artifact_location=artifacts, role="planning", variant=exp.variant("plan"))

@@ -21,7 +21,6 @@ import numpy as np
 
 from aff.plan.goals import Goal
 from aff.plan.model import OneStepModel
-from aff.plan.one_step import check_threshold
 
 
 class NoPlanFound(RuntimeError):
@@ -46,7 +45,8 @@ class Plan:
 def _check(depth: int, threshold: float) -> None:
     if not (isinstance(depth, int) and depth >= 1):
         raise ValueError(f"depth must be an integer >= 1, got {depth!r}")
-    check_threshold(threshold)
+    if not 0.0 <= threshold <= 1.0:
+        raise ValueError(f"threshold must be in [0, 1], got {threshold!r}")
 
 
 def _branch_cost(p: float) -> float:

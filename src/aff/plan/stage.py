@@ -1,6 +1,6 @@
 """The planning stage: search statistics on test-split states, then the closed loop.
 
-Writes to ``out_dir`` (``results/<exp>/planning/``):
+Writes to ``results/<exp>/planning/`` (``aff.paths.ExperimentPaths.planning_dir``):
 
 - ``search.csv``: per goal and model/threshold, over test-split start states (predicted
   only, no simulation): how often a plan is found, nodes expanded against the exhaustive
@@ -12,9 +12,7 @@ Writes to ``out_dir`` (``results/<exp>/planning/``):
 
 from __future__ import annotations
 
-import os
 import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -22,6 +20,7 @@ from tqdm import tqdm
 
 from aff.data.atomic import write_text
 from aff.data.features import VISIBILITY_FEATURE
+from aff.paths import ExperimentPaths
 from aff.plan.closed_loop import POLICIES, perceiver, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import LearnedModels, load_learned
@@ -125,20 +124,18 @@ def closed_loop(models: LearnedModels, goals, cfg) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def run_planning(cfg, out_dir: str | os.PathLike) -> None:
-    """The whole stage for the validated config ``cfg``; outputs under ``out_dir``, then MLflow
-    (when ``tracking.enabled``)."""
+def run_planning(cfg, exp: ExperimentPaths) -> None:
+    """The whole stage for the validated config ``cfg``; outputs in ``exp.planning_dir``, then
+    MLflow (when ``tracking.enabled``)."""
     plan = cfg.plan
-    out_dir = Path(out_dir)
-    models = load_learned(cfg.paths.features, cfg.paths.exp_dir, plan.object_k, plan.bottleneck, cfg.cluster.space)
+    models = load_learned(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models.layout, plan.visible_min)
     search = search_statistics(models, goals, plan.depth, list(plan.thresholds), plan.search_states, int(cfg.seed))
     episodes = closed_loop(models, goals, cfg)
     summary = closed_loop_summary(episodes)
-    write_text(search.to_csv(index=False), out_dir / "search.csv")
-    write_text(episodes.to_csv(index=False), out_dir / "episodes.csv")
-    write_text(summary.to_csv(index=False), out_dir / "closed_loop.csv")
+    for table, path in zip((search, episodes, summary), exp.planning_files, strict=True):
+        write_text(table.to_csv(index=False), path)
     if cfg.tracking.enabled:
-        log_to_mlflow(cfg, out_dir, search, summary)
+        log_to_mlflow(cfg, exp, search, summary)
     # last: its presence says the stage finished, MLflow run included
-    write_text(markdown(search, summary, cfg), out_dir / "planning.md")
+    write_text(markdown(search, summary, cfg), exp.planning_report)

@@ -20,7 +20,7 @@ import pyarrow as pa
 from tqdm import tqdm
 
 import aff
-from aff.config import config_hash, to_container
+from aff.config import stage_hash
 from aff.data.atomic import write_parquet
 from aff.data.range_codec import encode
 from aff.data.shards import SHARD_SCHEMA, shard_metadata
@@ -43,14 +43,6 @@ def shard_plan(seed: int, shard: int, n: int, actions: list[str], objects: list[
     plan_objects = [objects[i % len(objects)] for i in range(n)]
     order_a, order_o = rng.permutation(n), rng.permutation(n)
     return [plan_actions[i] for i in order_a], [plan_objects[i] for i in order_o]
-
-
-def data_config_hash(cfg) -> str:
-    """Hash of what determines the data: the seed and the ``sim`` section minus the shard index."""
-    data = to_container(cfg)
-    sim = dict(data["sim"])
-    sim.pop("shard", None)
-    return config_hash({"seed": data["seed"], "sim": sim})
 
 
 def package_versions() -> dict[str, str]:
@@ -101,7 +93,7 @@ def simulate_shard(cfg, shard: int, shards_dir: str | Path, timings: ShardTiming
     finally:
         scene.close()
     t5 = time.perf_counter()
-    meta = shard_metadata(camera, data_config_hash(cfg), package_versions())
+    meta = shard_metadata(camera, stage_hash(cfg, "simulate"), package_versions())
     table = pa.Table.from_pydict(rows, schema=SHARD_SCHEMA.with_metadata(meta))
     path = Path(shards_dir) / f"{shard}.parquet"
     write_parquet(table, path, compression_level=int(sim.compression_level))

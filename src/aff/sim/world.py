@@ -17,9 +17,9 @@ sequence of (object, rng) it is given.
 from __future__ import annotations
 
 import numpy as np
+import pybullet
 from omegaconf import DictConfig
 from pybullet_utils import bullet_client
-import pybullet
 
 from aff.config import to_container
 from aff.sim import actions as _actions

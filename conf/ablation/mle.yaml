@@ -1,0 +1,4 @@
+# @package _global_
+# Ablation: conf/bn/mle.yaml.
+defaults:
+  - override /bn: mle

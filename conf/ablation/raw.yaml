@@ -1,0 +1,4 @@
+# @package _global_
+# Ablation: conf/cluster/raw.yaml.
+defaults:
+  - override /cluster: raw

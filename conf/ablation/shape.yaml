@@ -1,0 +1,4 @@
+# @package _global_
+# Ablation: conf/inputs/shape.yaml.
+defaults:
+  - override /inputs: shape

@@ -1,0 +1,4 @@
+# @package _global_
+# Ablation: conf/cluster/standardized.yaml.
+defaults:
+  - override /cluster: standardized

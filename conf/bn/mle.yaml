@@ -1,0 +1,5 @@
+# The network's CPTs by maximum likelihood (no Dirichlet prior).
+defaults:
+  - default
+  - _self_
+estimator: mle

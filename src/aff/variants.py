@@ -1,0 +1,153 @@
+"""Variant folders: where each stage of a run with Hydra overrides writes.
+
+A run is an experiment plus overrides (an ablation, a learning seed, any key). A stage
+whose results do not depend on what the overrides change (``aff.config.depends_on``)
+writes where the experiment's own run writes, so it is shared, never recomputed or
+copied; every other stage writes below ``<exp>/variants/<name>/``, where ``<name>`` joins
+the overrides that change that stage's results (in the spirit of Hydra's
+``override_dirname``). So ``cluster.space=pca`` shares the shards, features, effects and
+shared SVMs of the base run and gets its own sweep points, and a seed replicate of a pca
+run shares nothing with the pca run it does not have to. The experiment's run, without
+overrides, keeps the folders it always had.
+
+Overrides that only say where or how to run (``hydra.*``, ``tracking.*`` (where runs are
+logged), runtime keys such as ``sim.compression_level``, and the keys a job takes from its
+output path such as ``ae.bottleneck``) name no variant. ``exp_name`` and ``paths.results`` name another
+experiment folder rather than a variant.
+
+Every variant folder holds ``variant.yaml`` with the overrides it was made for; a folder
+whose record disagrees with its name is refused before anything is written into it.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Mapping
+
+from omegaconf import DictConfig
+
+from aff import config as aff_config
+from aff.schema import runtime_keys
+
+VARIANTS_DIR = "variants"
+RECORD = "variant.yaml"
+BASE = "base"  # the variant name of the experiment's own run
+# keys that pick the experiment folder itself, not a variant within it
+_EXPERIMENT_KEYS = ("exp_name", "paths.results")
+_UNSAFE = re.compile(r"[^A-Za-z0-9_.=,+~\-\[\]]")
+
+
+class VariantError(ValueError):
+    """A variant folder that cannot be used as asked; names the folder and what disagrees."""
+
+
+def _key_of(override: str) -> str:
+    return override.split("=", 1)[0].lstrip("+~")
+
+
+def _wildcard_keys() -> set[str]:
+    return {k for stage in aff_config.STAGES.values() for k in stage["wildcards"]}
+
+
+def split_overrides(overrides: Iterable[str]) -> tuple[list[str], list[str]]:
+    """(overrides that make a variant, the others: experiment folder, runtime, wildcards, hydra)."""
+    ignored = set(runtime_keys()) | _wildcard_keys()
+    variant, other = [], []
+    for o in overrides:
+        key = _key_of(o)
+        is_other = (key in ignored or key.startswith(("hydra.", "tracking.")) or key in _EXPERIMENT_KEYS
+                    or key == "experiment")
+        (other if is_other else variant).append(o)
+    return sorted(dict.fromkeys(variant)), other
+
+
+def folder_name(overrides: Iterable[str]) -> str:
+    """The variant folder of ``overrides``: sorted, joined by commas, unsafe characters as ``_``."""
+    name = ",".join(sorted(overrides))
+    return _UNSAFE.sub("_", name) or BASE
+
+
+@dataclass(frozen=True)
+class Run:
+    """Where each stage of one run (experiment + overrides) writes."""
+
+    experiment: str
+    overrides: tuple[str, ...]            # the variant's own overrides (split_overrides)
+    exp_dir: Path
+    stage_overrides: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # stage -> what names its folder
+
+    @property
+    def name(self) -> str:
+        """The variant's name: its folder name, ``base`` for the experiment's own run."""
+        return folder_name(self.overrides) if self.overrides else BASE
+
+    def root(self, stage: str) -> Path:
+        """The folder below which ``stage`` writes (``<exp>`` or ``<exp>/variants/<name>``)."""
+        overrides = self.stage_overrides.get(stage, ())
+        return self.exp_dir / VARIANTS_DIR / folder_name(overrides) if overrides else self.exp_dir
+
+    def is_variant(self, stage: str) -> bool:
+        return bool(self.stage_overrides.get(stage))
+
+
+def resolve(experiment: str, overrides: Iterable[str],
+            compose: Callable[[str, tuple[str, ...]], DictConfig] | None = None) -> Run:
+    """The run of ``experiment`` with ``overrides``: which overrides change each stage's results.
+
+    An override counts for a stage when leaving it out changes a key the stage's results
+    depend on; if the overrides interact so that the ones that count alone do not give the
+    same keys, the stage keeps them all.
+    """
+    compose = compose or _cached_compose
+    variant, other = split_overrides(overrides)
+    folder_keys = tuple(o for o in other if _key_of(o) in _EXPERIMENT_KEYS)
+    cfg = compose(experiment, (*folder_keys, *variant))
+    base = compose(experiment, folder_keys)
+    exp_dir = Path(cfg.paths.results) / cfg.exp_name
+    stage_overrides: dict[str, tuple[str, ...]] = {}
+    for stage in aff_config.STAGES:
+        keys = aff_config.depends_on(stage)
+        wanted = aff_config.covered(cfg, keys)
+        if wanted == aff_config.covered(base, keys):
+            continue
+        counts = tuple(o for o in variant
+                       if aff_config.covered(compose(experiment, (*folder_keys, *(x for x in variant if x != o))),
+                                             keys) != wanted)
+        if aff_config.covered(compose(experiment, (*folder_keys, *counts)), keys) != wanted:
+            counts = tuple(variant)
+        stage_overrides[stage] = counts
+    return Run(experiment, tuple(variant), exp_dir, stage_overrides)
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_compose(experiment: str, overrides: tuple[str, ...]) -> DictConfig:
+    return aff_config.compose(experiment, list(overrides))
+
+
+def check_record(root: Path, overrides: Iterable[str]) -> None:
+    """Refuse a variant folder whose ``variant.yaml`` names other overrides than ``overrides``."""
+    import yaml
+
+    path = Path(root) / RECORD
+    if path.is_file():
+        recorded = (yaml.safe_load(path.read_text()) or {}).get("overrides")
+        if sorted(recorded or []) != sorted(overrides):
+            raise VariantError(f"{root}: variant.yaml records the overrides {recorded}, but this run's "
+                               f"overrides for it are {sorted(overrides)}; the folder belongs to another "
+                               "variant (move it away, or give this run another exp_name); nothing was written")
+
+
+def claim(root: Path, overrides: Iterable[str]) -> None:
+    """Check the folder's record (:func:`check_record`) and write it if missing."""
+    import yaml
+
+    from aff.data.atomic import write_text
+
+    overrides = sorted(overrides)
+    check_record(root, overrides)
+    path = Path(root) / RECORD
+    if not path.is_file():
+        write_text(yaml.safe_dump({"overrides": overrides}), path)

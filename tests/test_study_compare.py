@@ -1,0 +1,205 @@
+"""The study comparison (aff.study.compare): numbers, verdicts, wording, figure and bad input,
+from metrics.json / closed_loop.csv files planted in tmp_path with known values."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pandas as pd
+import pytest
+from PIL import Image
+
+from aff.study.compare import StudyInputError, StudyRun, compare
+
+# the headline numbers of issue 9 item 5, spelled out here (not read from the module under test)
+HEADLINE_KEYS = [
+    "bn_effect_acc", "svm_effect_acc", "bn_object_acc", "svm_object_acc", "bn_action_acc", "svm_action_acc",
+    "bn_effect_hit_p0.25", "bn_object_hit_p0.25", "bn_action_hit_p0.25", "tuple_acc_p0.25",
+    "bn_effect_from_action_acc", "svm_effect_from_action_acc", "bn_effect_from_object_acc",
+    "svm_effect_from_object_acc", "object_nmi", "object_ari", "object_purity",
+]
+
+
+def _metrics(path, n_test=1000, **values):
+    """A metrics.json with every headline number (0.6 unless given), n_test and a few extras."""
+    data = {key: 0.6 for key in HEADLINE_KEYS}
+    data.update({"n_test": float(n_test), "bn_effect_setsize_p0.25": 1.7, "tuple_exhaustive": 0.0})
+    data.update(values)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data))
+    return path
+
+
+def _closed_loop(path, rows):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(rows, columns=["goal", "policy", "episodes", "successes", "success_rate"]).to_csv(path, index=False)
+    return path
+
+
+# base: object accuracy 0.50/0.52/0.54, effect accuracy 0.70/0.72/0.74, NMI 0.30/0.32/0.34
+# pca:  object accuracy 0.40/0.41/0.42 (planted big drop), effect 0.71/0.73/0.69 (planted small change)
+BASE = [dict(bn_object_acc=0.50, bn_effect_acc=0.70, object_nmi=0.30),
+        dict(bn_object_acc=0.52, bn_effect_acc=0.72, object_nmi=0.32),
+        dict(bn_object_acc=0.54, bn_effect_acc=0.74, object_nmi=0.34)]
+PCA = [dict(bn_object_acc=0.40, bn_effect_acc=0.71, object_nmi=0.20),
+       dict(bn_object_acc=0.41, bn_effect_acc=0.73, object_nmi=0.21),
+       dict(bn_object_acc=0.42, bn_effect_acc=0.69, object_nmi=0.22)]
+
+
+def _runs(tmp_path, variants):
+    return [StudyRun(name, seed, _metrics(tmp_path / name / f"seed~{seed}" / "metrics.json", **values))
+            for name, per_seed in variants.items() for seed, values in enumerate(per_seed)]
+
+
+def _se(p, n):
+    return math.sqrt(p * (1 - p) / n)
+
+
+def _finding(result, start):
+    hits = [f for f in result.findings if f.startswith(start)]
+    assert len(hits) == 1, (start, result.findings)
+    return hits[0]
+
+
+@pytest.fixture
+def study(tmp_path):
+    out = tmp_path / "studies" / "default"
+    # pca listed before base: the reference's row still comes first
+    runs = _runs(tmp_path, {"pca": PCA}) + _runs(tmp_path, {"base": BASE})
+    return compare(runs, out), out
+
+
+def test_csv_means_sds_and_test_split_errors(study):
+    result, out = study
+    csv = pd.read_csv(out / "comparison.csv").set_index("variant")
+    assert list(csv.index) == ["base", "pca"]
+    assert csv.loc["base", "n_seeds"] == 3 and csv.loc["base", "seeds"] == "0 1 2"
+    assert csv.loc["base", "bn_object_acc_mean"] == pytest.approx(0.52, abs=1e-12)
+    assert csv.loc["base", "bn_object_acc_sd"] == pytest.approx(0.02, abs=1e-12)
+    assert csv.loc["pca", "bn_object_acc_mean"] == pytest.approx(0.41, abs=1e-12)
+    assert csv.loc["pca", "bn_object_acc_sd"] == pytest.approx(0.01, abs=1e-12)
+    assert csv.loc["pca", "bn_effect_acc_sd"] == pytest.approx(0.02, abs=1e-12)
+    assert csv.loc["base", "bn_object_acc_n"] == 3
+    # binomial SE per seed, then averaged over seeds (not the SE of the mean accuracy)
+    expected = (_se(0.50, 1000) + _se(0.52, 1000) + _se(0.54, 1000)) / 3
+    assert csv.loc["base", "bn_object_acc_se_test"] == pytest.approx(expected, rel=1e-12)
+    assert csv.loc["base", "bn_object_acc_se_test"] != pytest.approx(_se(0.52, 1000), rel=1e-9)
+    # an untouched number is 0.6 in every seed: sd exactly 0, SE sqrt(0.24/1000)
+    assert csv.loc["pca", "svm_action_acc_sd"] == 0.0
+    assert csv.loc["pca", "svm_action_acc_se_test"] == pytest.approx(_se(0.6, 1000), rel=1e-12)
+    # NMI is no test-split proportion: no SE
+    assert math.isnan(csv.loc["base", "object_nmi_se_test"])
+    stems = {c.rsplit("_", 1)[0] for c in csv.columns if c.endswith("_mean")}
+    assert stems == set(HEADLINE_KEYS)
+    for key in HEADLINE_KEYS:
+        assert {f"{key}_sd", f"{key}_n", f"{key}_se_test"} <= set(csv.columns)
+
+
+def test_verdicts_beyond_and_within_the_seed_spread(study):
+    result, out = study
+    big = _finding(result, "pca: network object accuracy")
+    assert big.startswith("pca: network object accuracy 0.410 ± 0.010 vs base 0.520 ± 0.020 (−11.0 points, "
+                          "beyond the seed spread")
+    # 2 * sqrt(0.01²/3 + 0.02²/3) = 2.58 points
+    assert "2.6 points" in big
+    small = _finding(result, "pca: network effect accuracy")
+    assert "(−1.0 points, within the seed spread" in small
+    unitless = _finding(result, "pca: object NMI")
+    assert "0.210 ± 0.010 vs base 0.320 ± 0.020 (−0.110, beyond the seed spread" in unitless
+    same = _finding(result, "pca: SVM action accuracy")
+    assert same.endswith("(+0.0 points, no difference)")
+    # the sentences and the rule are in comparison.md, with the explanation of mean ± sd
+    text = (out / "comparison.md").read_text()
+    assert f"### pca\n\n- {result.findings[0]}" in text
+    assert big in text and small in text
+    assert "mean ± sd over the variant's learning seeds" in text
+    assert "| base | 0 1 2 |" in text
+    assert "52.0 ± 2.0% [1.6]" in text  # base's network object accuracy cell
+    assert not any(f.startswith("base:") for f in result.findings)
+
+
+def test_one_seed_falls_back_to_test_split_error(tmp_path):
+    runs = _runs(tmp_path, {"base": BASE})
+    runs += [StudyRun("raw", 7, _metrics(tmp_path / "raw" / "metrics.json", n_test=100,
+                                         bn_object_acc=0.30, bn_effect_acc=0.73, object_nmi=0.1))]
+    result = compare(runs, tmp_path / "out")
+    csv = pd.read_csv(tmp_path / "out" / "comparison.csv").set_index("variant")
+    assert csv.loc["raw", "n_seeds"] == 1 and csv.loc["raw", "seeds"] == "7"
+    assert math.isnan(csv.loc["raw", "bn_object_acc_sd"])  # no fake 0
+    assert csv.loc["raw", "bn_object_acc_se_test"] == pytest.approx(_se(0.30, 100), rel=1e-12)
+    big = _finding(result, "raw: network object accuracy")
+    assert big.startswith("raw: network object accuracy 0.300 (1 seed) vs base 0.520 ± 0.020 (−22.0 points, "
+                          "beyond the test-split error; only one seed")
+    noise = 2 * math.sqrt(_se(0.30, 100) ** 2 + ((_se(0.50, 1000) + _se(0.52, 1000) + _se(0.54, 1000)) / 3) ** 2)
+    assert f"{noise * 100:.1f} points" in big
+    # 0.73 vs 0.72: 1 point against a ~9.7-point test-split noise
+    assert "within the test-split error; only one seed" in _finding(result, "raw: network effect accuracy")
+    assert "not judged: only one seed and no test-split error" in _finding(result, "raw: object NMI")
+    text = (tmp_path / "out" / "comparison.md").read_text()
+    assert "30.0% (1 seed) [4.6]" in text
+    assert "30.0 ± " not in text
+
+
+def test_planning_success_where_present(tmp_path):
+    rows = {"base": [[("left 0.1 m", "network", 10, 8, 0.8), ("left 0.1 m", "random", 10, 2, 0.2)],
+                     [("left 0.1 m", "network", 20, 12, 0.6), ("left 0.1 m", "random", 20, 4, 0.2)]],
+            "pca": [[("left 0.1 m", "network", 10, 3, 0.3), ("left 0.1 m", "random", 10, 2, 0.2)],
+                    [("left 0.1 m", "network", 10, 5, 0.5), ("left 0.1 m", "random", 10, 2, 0.2)]]}
+    runs = []
+    for name, per_seed in rows.items():
+        for seed, plan_rows in enumerate(per_seed):
+            folder = tmp_path / name / str(seed)
+            runs.append(StudyRun(name, seed, _metrics(folder / "metrics.json"),
+                                 _closed_loop(folder / "closed_loop.csv", plan_rows)))
+    result = compare(runs, tmp_path / "out")
+    csv = pd.read_csv(tmp_path / "out" / "comparison.csv").set_index("variant")
+    key = "plan_left_0.1_m_network"
+    assert csv.loc["base", f"{key}_mean"] == pytest.approx(0.7)
+    assert csv.loc["base", f"{key}_sd"] == pytest.approx(math.sqrt(0.02))
+    assert csv.loc["base", f"{key}_se_test"] == pytest.approx((_se(0.8, 10) + _se(0.6, 20)) / 2)
+    assert csv.loc["pca", "plan_left_0.1_m_random_sd"] == 0.0
+    sentence = _finding(result, "pca: planning success at 'left 0.1 m' (network policy)")
+    # 0.4 ± 0.141 vs 0.7 ± 0.141: noise 2 * sqrt(0.02/2 + 0.02/2) = 28.3 points, just below the 30-point drop
+    assert "(−30.0 points, beyond the seed spread: 2 × Welch SE = 28.3 points)" in sentence
+    assert "(+0.0 points, no difference)" in _finding(result, "pca: planning success at 'left 0.1 m' (random")
+    assert "planning: closed-loop success" in (tmp_path / "out" / "comparison.md").read_text()
+
+
+def test_figure_is_a_png_of_sane_size(study):
+    result, out = study
+    path = out / "comparison.png"
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert path.stat().st_size > 20_000
+    with Image.open(path) as image:
+        width, height = image.size
+    assert 800 <= width <= 5000 and 400 <= height <= 4000
+    assert not list(out.glob(".*.tmp"))
+
+
+def _assert_nothing_written(out, before):
+    assert sorted(p.name for p in out.iterdir()) == ["comparison.csv"]
+    assert (out / "comparison.csv").read_text() == before
+
+
+@pytest.mark.parametrize("break_it, message", [
+    (lambda runs, tmp: runs[1].metrics.unlink(), ["'base' seed 1", "metrics.json does not exist"]),
+    (lambda runs, tmp: runs[4].metrics.write_text(
+        json.dumps({k: 0.5 for k in HEADLINE_KEYS if k != "object_ari"} | {"n_test": 10.0})),
+     ["'pca' seed 1", "lacks ['object_ari']"]),
+    (lambda runs, tmp: runs.append(StudyRun("pca", 2, runs[5].metrics)), ["'pca' seed 2 is listed twice"]),
+    (lambda runs, tmp: runs.__setitem__(slice(0, 3), []), ["reference variant 'base' is not among the runs"]),
+    (lambda runs, tmp: runs.__setitem__(0, StudyRun("base", 0, runs[0].metrics, tmp / "nope.csv")),
+     ["closed_loop.csv given for seeds [0] but not for [1, 2]", "nope.csv does not exist"]),
+])
+def test_bad_input_is_refused_before_anything_is_written(tmp_path, break_it, message):
+    runs = _runs(tmp_path, {"base": BASE, "pca": PCA})
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "comparison.csv").write_text("an older comparison\n")
+    break_it(runs, tmp_path)
+    with pytest.raises(StudyInputError) as err:
+        compare(runs, out)
+    for part in message:
+        assert part in str(err.value)
+    _assert_nothing_written(out, "an older comparison\n")

@@ -1,0 +1,78 @@
+"""Variant folders: an override moves exactly the stages whose results it changes, names
+the folder after what changed them, and never takes over another variant's folder."""
+
+import pytest
+
+from aff import variants
+from aff.config import STAGES
+from aff.paths import ExperimentPaths
+
+EVERY_STAGE = set(STAGES)
+DATA = {"simulate", "scene_figure", "featurize", "feature_figures"}
+
+
+def moved(*overrides):
+    run = variants.resolve("smoke", list(overrides))
+    return {stage for stage in STAGES if run.is_variant(stage)}
+
+
+@pytest.mark.parametrize("overrides, stages", [
+    ((), set()),
+    (("sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001"), set()),  # runtime knobs
+    (("ae.bottleneck=2", "cluster.object_k=5", "sim.shard=1"), set()),  # a job's wildcards, not a variant
+    (("cluster.space=pca",), {"learn_point", "evaluate_point", "plan", "summarize"}),
+    (("ablation=pca",), {"learn_point", "evaluate_point", "plan", "summarize"}),
+    (("plan.episodes=10",), {"plan", "summarize"}),
+    (("eval.curve_points=11",), {"evaluate_point", "summarize"}),
+    (("ablation=shape",), {"learn_autoencoder", "learn_svm", "learn_point", "evaluate_point", "plan", "summarize"}),
+    (("ablation=no_shape",), {"learn_effects", "learn_svm", "learn_point", "evaluate_point", "plan", "summarize"}),
+    (("learn_seed=1",), EVERY_STAGE - DATA - {"track_init"}),
+    (("sim.camera.noise_variance_cm2=0.3",), EVERY_STAGE - {"track_init"}),
+    (("seed=3",), EVERY_STAGE - {"track_init"}),
+])
+def test_an_override_moves_exactly_the_stages_it_changes(overrides, stages):
+    assert moved(*overrides) == stages
+
+
+def test_each_stage_is_named_after_the_overrides_that_change_it():
+    run = variants.resolve("smoke", ["learn_seed=1", "ablation=no_shape", "sim.compression_level=9"])
+    assert run.name == "ablation=no_shape,learn_seed=1"
+    root = run.exp_dir / variants.VARIANTS_DIR
+    assert run.root("learn_autoencoder") == root / "learn_seed=1"  # the autoencoder never sees effects
+    assert run.root("learn_effects") == root / "ablation=no_shape,learn_seed=1"
+    assert run.root("featurize") == run.exp_dir
+    paths = ExperimentPaths.of_run(run)
+    assert paths.features == run.exp_dir / "features.parquet"
+    assert paths.ae_model(2).parent == root / "learn_seed=1" / "ae" / "bottleneck~2"
+    assert paths.point(5, 2).metrics == root / "ablation=no_shape,learn_seed=1" / "sweep/object_k~5/bottleneck~2/metrics.json"
+
+
+def test_the_base_run_keeps_the_experiments_paths():
+    run = variants.resolve("smoke", [])
+    assert run.name == variants.BASE and ExperimentPaths.of_run(run) == ExperimentPaths(run.exp_dir)
+
+
+def test_an_override_that_changes_nothing_names_nothing():
+    # learn_seed defaults to seed (0): stating it again is the base run
+    assert moved("learn_seed=0") == set()
+    run = variants.resolve("smoke", ["learn_seed=0", "cluster.space=pca"])
+    assert run.stage_overrides["learn_point"] == ("cluster.space=pca",)
+
+
+def test_exp_name_picks_another_experiment_folder_not_a_variant():
+    run = variants.resolve("smoke", ["exp_name=smoke_b", "cluster.space=pca"])
+    assert run.exp_dir.name == "smoke_b" and run.root("learn_point").parent.parent == run.exp_dir
+
+
+def test_a_folder_recorded_for_other_overrides_is_refused(tmp_path):
+    folder = tmp_path / "variants" / "cluster.space=pca"
+    variants.claim(folder, ["cluster.space=pca"])
+    variants.claim(folder, ["cluster.space=pca"])  # the same variant again: fine
+    record = (folder / variants.RECORD).read_text()
+    with pytest.raises(variants.VariantError, match=r"records the overrides \['cluster.space=pca'\]"):
+        variants.claim(folder, ["cluster.space=raw"])
+    assert (folder / variants.RECORD).read_text() == record
+
+
+def test_unsafe_characters_do_not_make_paths():
+    assert variants.folder_name(["sweep.object_k=[5,7]", "a.b=x/y"]) == "a.b=x_y,sweep.object_k=[5,7]"

@@ -1,0 +1,30 @@
+# A study (`--config study=<name>`, conf/study/<name>.yaml): every variant x seed is one run
+# (RUNS in common.smk), learned and evaluated at the study's points in its own folders;
+# this rule compares them side by side. Included only when a study is asked for.
+STUDY = load_study(config["study"])
+STUDY_DIR = study_dir(PLAIN.run.exp_dir, config["study"])
+
+
+rule compare_study:
+    """The study's comparison: one row per variant, mean +- sd over seeds, and a figure."""
+    input:
+        lambda wildcards: [p for _, _, metrics, loop in study_members() for p in (metrics, loop) if p],
+    output:
+        study_targets(),
+    params:
+        study=config.get("study"),
+        out=STUDY_DIR,
+        members=lambda wildcards: " ".join(shlex.quote(f"{v}:{s}:{m}" + (f":{c}" if c else ""))
+                                           for v, s, m, c in study_members()),
+        reference=STUDY.reference,
+        overrides=shlex.join([f"experiment={EXPERIMENT}", *config["overrides"]]),
+    log:
+        STUDY_DIR / "compare.log",
+    threads: 1
+    resources:
+        mem_mb=MEM_MB["summarize"],
+    conda:
+        "../envs/aff.yaml"
+    shell:
+        "python -m aff.apps.compare_study --study {params.study} --out {params.out} --reference {params.reference}"
+        " --run {params.members} -- {params.overrides} > {log} 2>&1"
