@@ -10,8 +10,10 @@ import pyarrow.compute  # noqa: F401  (pa.compute)
 import pyarrow.parquet as pq
 import pytest
 
+from aff import variants
 from aff.data.features import STATES, columns, feature_names
 from aff.data.shards import ShardError
+from aff.paths import ExperimentPaths
 from aff.perception.featurize_shards import features_schema, featurize_shards
 from aff.perception.split import split_labels
 from synthetic_scenes import look_at_camera, perception_params, synthetic_rows, write_synthetic_shard
@@ -176,7 +178,10 @@ def test_hydra_app_featurizes_the_configured_shards(shards, tmp_path):
            "perception.n_bins=9", "perception.test_fraction=0.5", f"hydra.run.dir={tmp_path / 'hydra'}"]
     done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    table = pq.read_table(exp / "features.parquet")
+    # a perception override is a variant: its features go below variants/, the shards are the experiment's
+    run = ExperimentPaths.of_run(variants.resolve("smoke", cmd[3:-1]))
+    assert run.features == exp / "variants" / "perception.n_bins=9,perception.test_fraction=0.5" / "features.parquet"
+    table = pq.read_table(run.features)
     assert table.num_rows == 2 * N_PER_SHARD
     assert [c for c in table.schema.names if c.startswith("init_")] == columns("init", 9)
     bad = subprocess.run(cmd[:-1] + ["perception.median_size=4"], cwd=ROOT, capture_output=True, text=True)

@@ -7,6 +7,7 @@ import torch
 from omegaconf import OmegaConf
 from sklearn.metrics import adjusted_rand_score
 
+from aff import variants
 from aff.config import ConfigError, compose, provenance
 from aff.learn.autoencoder import AutoencoderEmbedding
 from aff.learn.bayesnet import AffordanceNetwork
@@ -159,8 +160,13 @@ def test_hydra_apps_and_multirun(tmp_path):
     app("learn_autoencoder", "ae.bottleneck=2")
     app("learn_svm")
     app("learn_point", "-m", "cluster.object_k=2,3", "ae.bottleneck=2")
+    # ae.max_epochs=5 is a variant of the smoke experiment: the autoencoder and what uses it
+    # go below variants/ae.max_epochs=5/, the features and effects stay the experiment's
+    run = ExperimentPaths.of_run(variants.resolve("smoke", common))
+    assert run.root("learn_point") == exp.exp_dir / "variants" / "ae.max_epochs=5"
+    assert run.effect_model == exp.effect_model and run.effect_model.is_file()
     for k in (2, 3):
-        point = exp.point(k, 2)
+        point = run.point(k, 2)
         assert AffordanceNetwork.load(point.network).cardinality["object"] == k
         assert OmegaConf.load(point.config).config.cluster.object_k == k
     # bad input fails before anything is written

@@ -50,8 +50,15 @@ def interrupt_when(path_glob: str, workdir: Path, *args: str, env: dict[str, str
                 assert proc.poll() is None, f"Snakemake ended before {path_glob} appeared:\n{log.read_text()[-3000:]}"
                 assert time.monotonic() < deadline, f"no {path_glob} after 600 s"
                 time.sleep(0.2)
-            os.killpg(proc.pid, signal.SIGINT)
-            proc.wait(timeout=120)
+            # Ctrl-C, and again every few seconds while it keeps going, as a user would: in one
+            # suite run Snakemake carried on to the end after a single SIGINT
+            for _ in range(20):
+                os.killpg(proc.pid, signal.SIGINT)
+                try:
+                    proc.wait(timeout=6)
+                    break
+                except subprocess.TimeoutExpired:
+                    continue
         finally:
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from PIL import Image
 
-from aff.study.compare import StudyInputError, StudyRun, compare
+from aff.study.compare import HEADLINE, StudyInputError, StudyRun, compare
 
 # the headline numbers of issue 9 item 5, spelled out here (not read from the module under test)
 HEADLINE_KEYS = [
@@ -203,3 +203,26 @@ def test_bad_input_is_refused_before_anything_is_written(tmp_path, break_it, mes
     for part in message:
         assert part in str(err.value)
     _assert_nothing_written(out, "an older comparison\n")
+
+
+def test_the_paper_claims_and_the_explanations_are_judged_from_the_numbers(tmp_path):
+    def run(variant, seed, svm_object, bn_object, nmi):
+        metrics = {m.key: 0.5 for m in HEADLINE}
+        metrics.update(svm_object_acc=svm_object, bn_object_acc=bn_object, object_nmi=nmi, n_test=4000)
+        path = tmp_path / variant / str(seed) / "metrics.json"
+        path.parent.mkdir(parents=True)
+        path.write_text(json.dumps(metrics))
+        return StudyRun(variant, seed, path)
+
+    runs = [run("base", s, 0.85 + d, 0.50 + d, 0.35) for s, d in enumerate((0.0, 0.01, -0.01))]
+    runs += [run("no_shape_effect", s, 0.60 + d, 0.50, 0.35) for s, d in enumerate((0.0, 0.01, -0.01))]
+    text = compare(runs, tmp_path / "out", overrides={"base": [], "no_shape_effect": ["ablation=no_shape"]}).markdown
+    # ours: SVM beats the network on objects by 35 points, the paper's network wins by 12.7
+    assert "object given action and effect: the paper's network wins by 12.7 points" in text
+    assert "ours disagree: the SVM wins" in text
+    # the leak closed: SVM (b) falls 25 points, far beyond a 1-point seed spread
+    assert "with the shape leak closed (`no_shape_effect`), SVM object accuracy is 0.600 ± 0.010" in text
+    assert "(-25.0 points, beyond the seed spread)" in text
+    # effect accuracies are equal (0.5 vs 0.5): a tie, not a win
+    assert "effect given object and action: the paper's SVM wins by 12.8 points" in text
+    assert "ours tie within the noise" in text

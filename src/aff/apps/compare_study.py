@@ -38,8 +38,10 @@ def main(argv: list[str] | None = None) -> None:
     cfg = aff.config.validate(aff.config.compose(experiment, [o for o in args.overrides
                                                               if not o.startswith("experiment=")]))
     from aff.study.compare import compare
+    from aff.study.design import load_study
 
-    comparison = compare(args.runs, args.out, reference=args.reference)
+    comparison = compare(args.runs, args.out, reference=args.reference,
+                         overrides=load_study(args.study).variants)
     if cfg.tracking.enabled:
         from aff.study.tracking import track_study
 

@@ -263,4 +263,8 @@ def _differences(t: Mapping[str, pd.DataFrame], n: int, quality: Mapping[str, fl
                      "exactly 0 (possible with bn.estimator = mle); the paper's 100% needs every probability above 0.")
     lines.append("- Table 2 and 5 hit rates grow with the set: the mean set sizes beside them say how much of the "
                  "hit rate is bought by answering several values (at p(x) > 0 every value with non-zero probability).")
+    lines.append("- Each explanation that an ablation can test is measured by the default study "
+                 "(`bash tools/run-pipeline.sh --config study=default`): `studies/default/comparison.md` gives every "
+                 "variant's numbers as mean ± sd over seeds, the paper's claims judged against that spread, and what "
+                 "each ablation shows (e.g. SVM (b) object accuracy with the vanished object's shape leak closed).")
     return lines

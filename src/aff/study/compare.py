@@ -21,7 +21,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -331,6 +331,22 @@ def _markdown(stats, variants, seeds, metrics, reference, findings) -> str:
     return "\n".join(lines).rstrip("\n") + "\n"
 
 
+def _claims(stats, reference: str, overrides: Mapping[str, Sequence[str]]) -> str:
+    from aff.study import claims
+
+    def stated(s: Stats) -> str:
+        return _stated(s, None)
+
+    paper = claims.paper_claims(stats, reference, judge, stated)
+    tested = claims.explanations(stats, reference, overrides, judge, stated, {m.key: m.label for m in HEADLINE})
+    lines = ["", f"## The paper's claims, judged on `{reference}` against the same noise", ""]
+    lines += [f"- {s}" for s in paper] or ["- (no network and SVM numbers to compare)"]
+    lines += ["", "## The report's explanations of where our numbers differ, measured", ""]
+    lines += [f"- {s}" for s in tested] or ["- No variant of this study is an ablation that tests one of them "
+                                            "(see aff.study.claims.EXPLANATIONS)."]
+    return "\n".join(lines) + "\n"
+
+
 def _csv_table(stats, variants, seeds, metrics) -> pd.DataFrame:
     rows = []
     for v in variants:
@@ -345,7 +361,8 @@ def _csv_table(stats, variants, seeds, metrics) -> pd.DataFrame:
 
 # ------------------------------------------------------------------------------------------ entry
 
-def compare(runs: Sequence[StudyRun], out_dir: str | os.PathLike, *, reference: str = "base") -> Comparison:
+def compare(runs: Sequence[StudyRun], out_dir: str | os.PathLike, *, reference: str = "base",
+            overrides: Mapping[str, Sequence[str]] | None = None) -> Comparison:
     """Compare a study's variants (one row each) and write ``comparison.csv``, ``comparison.md`` and
     ``comparison.png`` into ``out_dir``.
 
@@ -353,7 +370,8 @@ def compare(runs: Sequence[StudyRun], out_dir: str | os.PathLike, *, reference: 
     closed_loop.csv, a missing headline number, a seed listed twice for a variant, planning for
     some seeds of a variant only, an unknown reference) raises :class:`StudyInputError` naming the
     file and variant, and nothing is written. Rows: the reference first, the others in the order
-    they first appear in ``runs``.
+    they first appear in ``runs``. ``overrides`` (variant -> its Hydra overrides) lets the
+    markdown say which of the report's explanations each ablation tests (``aff.study.claims``).
     """
     from aff.study.figure import comparison_figure  # matplotlib only once the inputs are good
 
@@ -381,7 +399,7 @@ def compare(runs: Sequence[StudyRun], out_dir: str | os.PathLike, *, reference: 
     findings = tuple(finding(v, reference, m, stats[v][m.key], stats[reference][m.key])
                      for v in variants[1:] for m in metrics)
     table = _csv_table(stats, variants, seeds, metrics)
-    text = _markdown(stats, variants, seeds, metrics, reference, findings)
+    text = _markdown(stats, variants, seeds, metrics, reference, findings) + _claims(stats, reference, overrides or {})
     fig = comparison_figure(table, metrics, seeds)
 
     out = Path(out_dir)
