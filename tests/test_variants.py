@@ -76,3 +76,31 @@ def test_a_folder_recorded_for_other_overrides_is_refused(tmp_path):
 
 def test_unsafe_characters_do_not_make_paths():
     assert variants.folder_name(["sweep.object_k=[5,7]", "a.b=x/y"]) == "a.b=x_y,sweep.object_k=[5,7]"
+
+
+@pytest.mark.parametrize("text, key, expected", [
+    ("variants: {base: []}\nseeds: [0, one]\n", "study bad: seeds[1]", "an integer"),
+    ("variants: {base: []}\nseeds: [0, 0]\n", "study bad: seeds", "each item at most once"),
+    ("variants: {my-variant: []}\n", "study bad: variants[my-variant]", "matching"),
+    ("variants: {base: []}\nreference: pca\n", "study bad: reference", r"one of its variants \['base'\]"),
+])
+def test_a_bad_study_names_its_key_and_what_was_expected(tmp_path, monkeypatch, text, key, expected):
+    from aff.config import ConfigError
+    from aff.study import design
+
+    monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
+    (tmp_path / "bad.yaml").write_text(text)
+    with pytest.raises(ConfigError, match=expected) as err:
+        design.load_study("bad")
+    assert err.value.key == key
+
+
+def test_a_study_variant_that_does_not_compose_is_named(tmp_path, monkeypatch):
+    from aff.config import ConfigError
+    from aff.study import design
+
+    monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
+    (tmp_path / "bad.yaml").write_text("variants: {base: [], odd: [ablation=nope]}\n")
+    with pytest.raises(ConfigError, match="variant odd") as err:
+        design.study_runs("smoke", "bad")
+    assert "Available options in 'ablation'" in str(err.value)
