@@ -64,6 +64,11 @@ def split_overrides(overrides: Iterable[str]) -> tuple[list[str], list[str]]:
     return sorted(dict.fromkeys(variant)), other
 
 
+def folder_overrides(overrides: Iterable[str]) -> list[str]:
+    """The overrides that pick the experiment folder itself (``exp_name``, ``paths.results``)."""
+    return [o for o in overrides if _key_of(o) in _EXPERIMENT_KEYS]
+
+
 def folder_name(overrides: Iterable[str]) -> str:
     """The variant folder of ``overrides``: sorted, joined by commas, unsafe characters as ``_``."""
     name = ",".join(sorted(overrides))
@@ -103,7 +108,7 @@ def resolve(experiment: str, overrides: Iterable[str],
     """
     compose = compose or _cached_compose
     variant, other = split_overrides(overrides)
-    folder_keys = tuple(o for o in other if _key_of(o) in _EXPERIMENT_KEYS)
+    folder_keys = tuple(folder_overrides(other))
     cfg = compose(experiment, (*folder_keys, *variant))
     base = compose(experiment, folder_keys)
     exp_dir = Path(cfg.paths.results) / cfg.exp_name

@@ -41,7 +41,8 @@ def _runs():
         for label, seed, run_overrides in members:
             aff.config.validate(aff.config.compose(EXPERIMENT, run_overrides))  # every override, wildcards too
             run = variants.resolve(EXPERIMENT, run_overrides)
-            cfg = aff.config.validate(aff.config.compose(EXPERIMENT, [*_folder_keys(run_overrides), *run.overrides]))
+            cfg = aff.config.validate(aff.config.compose(EXPERIMENT, [*variants.folder_overrides(run_overrides),
+                                                                      *run.overrides]))
             out.append((label, seed, Owner(run, cfg, paths.ExperimentPaths.of_run(run))))
         return out
     except Exception as exc:  # Hydra's, aff's and the study's errors name the bad key or name
@@ -49,13 +50,8 @@ def _runs():
                             f"study={config.get('study')}): {exc}") from None
 
 
-def _folder_keys(overrides):
-    """The overrides that pick the experiment folder itself (exp_name, paths.results)."""
-    return [o for o in variants.split_overrides(overrides)[1] if o.split("=", 1)[0] in ("exp_name", "paths.results")]
-
-
 RUNS = _runs()
-FOLDER_KEYS = _folder_keys(config["overrides"])
+FOLDER_KEYS = variants.folder_overrides(config["overrides"])
 PLAIN = RUNS[0][2]  # the run of a plain invocation (a study's first member otherwise)
 
 
