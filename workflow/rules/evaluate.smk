@@ -25,10 +25,7 @@ rule evaluate_point:
     input:
         evaluate_point_inputs,
     output:
-        # evaluate_point's own folder: PointPaths.evaluated_dir
-        [paths.PointPaths(Path("{root}/sweep") / POINT_JOB).table(name) for name in paths.POINT_TABLES],
-        [Path("{root}/sweep") / POINT_JOB / paths.FIGURES_DIR / name for name in paths.POINT_FIGURES],
-        Path("{root}/sweep") / POINT_JOB / paths.METRICS,
+        POINT.evaluated(),
     params:
         cfg=trigger("evaluate_point"),
         overrides=overrides("evaluate_point"),
