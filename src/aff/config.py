@@ -12,6 +12,7 @@ stage records beside its outputs.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from pathlib import Path
@@ -91,6 +92,14 @@ def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictCon
         return hydra_compose(config_name="config", overrides=overrides)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return hydra_compose(config_name="config", overrides=overrides)
+
+
+@functools.lru_cache(maxsize=256)
+def composed(experiment: str, overrides: tuple[str, ...] = ()) -> DictConfig:
+    """``compose``, once per (experiment, overrides) in a process: the Snakefile and
+    ``aff.variants`` compose the same configurations many times while planning a study.
+    The result is shared: read it, never change it."""
+    return compose(experiment, list(overrides))
 
 
 def validate(cfg: DictConfig) -> DictConfig:

@@ -21,13 +21,10 @@ whose record disagrees with its name is refused before anything is written into 
 
 from __future__ import annotations
 
-import functools
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Mapping
-
-from omegaconf import DictConfig
+from typing import Iterable, Mapping
 
 from aff import config as aff_config
 from aff.schema import runtime_keys
@@ -98,15 +95,14 @@ class Run:
         return bool(self.stage_overrides.get(stage))
 
 
-def resolve(experiment: str, overrides: Iterable[str],
-            compose: Callable[[str, tuple[str, ...]], DictConfig] | None = None) -> Run:
+def resolve(experiment: str, overrides: Iterable[str]) -> Run:
     """The run of ``experiment`` with ``overrides``: which overrides change each stage's results.
 
     An override counts for a stage when leaving it out changes a key the stage's results
     depend on; if the overrides interact so that the ones that count alone do not give the
     same keys, the stage keeps them all.
     """
-    compose = compose or _cached_compose
+    compose = aff_config.composed
     variant, other = split_overrides(overrides)
     folder_keys = tuple(folder_overrides(other))
     cfg = compose(experiment, (*folder_keys, *variant))
@@ -125,11 +121,6 @@ def resolve(experiment: str, overrides: Iterable[str],
             counts = tuple(variant)
         stage_overrides[stage] = counts
     return Run(experiment, tuple(variant), exp_dir, stage_overrides)
-
-
-@functools.lru_cache(maxsize=256)
-def _cached_compose(experiment: str, overrides: tuple[str, ...]) -> DictConfig:
-    return aff_config.compose(experiment, list(overrides))
 
 
 def check_record(root: Path, overrides: Iterable[str]) -> None:

@@ -39,10 +39,11 @@ def _runs():
         members = study_runs(EXPERIMENT, study, overrides) if study else [(variants.BASE, None, overrides)]
         out = []
         for label, seed, run_overrides in members:
-            aff.config.validate(aff.config.compose(EXPERIMENT, run_overrides))  # every override, wildcards too
+            # every override, wildcards too (a study's runs were checked already: the cache answers)
+            aff.config.validate(aff.config.composed(EXPERIMENT, tuple(run_overrides)))
             run = variants.resolve(EXPERIMENT, run_overrides)
-            cfg = aff.config.validate(aff.config.compose(EXPERIMENT, [*variants.folder_overrides(run_overrides),
-                                                                      *run.overrides]))
+            cfg = aff.config.validate(aff.config.composed(EXPERIMENT, (*variants.folder_overrides(run_overrides),
+                                                                       *run.overrides)))
             out.append((label, seed, Owner(run, cfg, paths.ExperimentPaths.of_run(run))))
         return out
     except Exception as exc:  # Hydra's, aff's and the study's errors name the bad key or name

@@ -47,7 +47,7 @@ def study_runs(experiment: str, name: str, overrides: Iterable[str] = ()) -> lis
         for seed in study.seeds:
             run_overrides = [*overrides, *extra, f"learn_seed={seed}"]
             try:
-                aff_config.validate(aff_config.compose(experiment, run_overrides))
+                aff_config.validate(aff_config.composed(experiment, tuple(run_overrides)))
             except Exception as exc:
                 raise aff_config.ConfigError(f"study {name}: variant {variant}", list(extra), f"overrides that "
                                              f"compose and validate ({exc})") from None
