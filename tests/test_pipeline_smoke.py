@@ -21,6 +21,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+import test_mlflow_ui
 from aff import paths
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -309,3 +310,52 @@ def test_a_variant_folder_recorded_for_other_overrides_fails_the_dry_run(tmp_pat
     assert done.returncode != 0
     assert "records the overrides ['cluster.space=raw']" in done.stdout + done.stderr
     assert sorted(p.name for p in folder.iterdir()) == ["variant.yaml"]
+
+
+# --- the HTML report: `snakemake --report results/<exp>/report.html` (README) --------------
+browser = test_mlflow_ui.browser  # headless Chromium, skipped with a message where it is missing
+
+
+@pytest.fixture(scope="module")
+def smoke_report(smoke, tmp_path_factory):
+    work, env = smoke
+    html = tmp_path_factory.mktemp("report") / "report.html"
+    built = snakemake(work, "--report", str(html), "--config", "experiment=smoke", env=env)
+    assert built.returncode == 0, built.stderr[-4000:]
+    return html
+
+
+def _open_entry(driver, html: Path, category: str, subcategory: str, first_label: str, button: int) -> str:
+    """Open the report, go to ``category`` / ``subcategory`` by its links, press the ``button``-th
+    button (0: view, 1: info) of the entry whose first label is ``first_label``; the page's text."""
+    from selenium.webdriver.common.by import By
+
+    driver.get(html.as_uri())
+    test_mlflow_ui._wait_for(driver, category)
+    driver.find_element(By.LINK_TEXT, category).click()
+    test_mlflow_ui._wait_for(driver, subcategory)
+    driver.find_element(By.LINK_TEXT, subcategory).click()
+    test_mlflow_ui._wait_for(driver, first_label)
+    (row,) = [r for r in driver.find_elements(By.TAG_NAME, "tr")
+              if r.find_elements(By.TAG_NAME, "td") and r.find_elements(By.TAG_NAME, "td")[0].text == first_label]
+    row.find_elements(By.TAG_NAME, "a")[button].click()
+    return test_mlflow_ui._body_text(driver)
+
+
+def _shown_image(driver) -> str:
+    """The data URI of the image the report shows (its file name is in it)."""
+    from selenium.webdriver.common.by import By
+
+    (image,) = [i for i in driver.find_elements(By.TAG_NAME, "img")
+                if (i.get_attribute("src") or "").startswith("data:image/png")]
+    return image.get_attribute("src")[:200]
+
+
+def test_html_report_shows_table1_caption_latent_space_and_heatmap(smoke_report, browser):
+    text = _open_entry(browser, smoke_report, "Tables 1-5", "Table 1: argmax", "7", button=1)
+    assert "Table 1 at object K = 7" in text and "The paper's network scored 70.3%" in text
+    _open_entry(browser, smoke_report, "Figures", "Fig. 5: object categories in the latent space", "7", button=0)
+    assert "filename=latent_space.png" in _shown_image(browser)
+    heatmap = paths.SWEEP_HEATMAPS["bn_effect_acc"]
+    _open_entry(browser, smoke_report, "Sweep", "Heat maps over object K x bottleneck", heatmap, button=0)
+    assert "filename=bn_effect_acc.png" in _shown_image(browser)

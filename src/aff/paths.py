@@ -9,7 +9,7 @@ config; everything else is derived here:
 - ``shards/<i>.parquet``, ``features.parquet``, ``figures/``: the data, shared by every
   learning run of the experiment
 - ``effects/``, ``ae/bottleneck~B/``, ``svm/``, ``sweep/object_k~K/bottleneck~B/``
-  (:class:`PointPaths`), ``sweep_summary.csv``, ``report.md``, ``planning/``: what
+  (:class:`PointPaths`), ``sweep_summary.csv``, ``sweep_figures/``, ``report.md``, ``planning/``: what
   learning, evaluation and planning make of the data
 - ``tracking/store.json``, ``logs/``, ``benchmarks/``, ``hydra/``: bookkeeping
 - ``variants/<name>/``: the same layout for the stages that a variant of the run changes
@@ -46,6 +46,16 @@ STORE = "tracking/store.json"
 CLOSED_LOOP = "closed_loop.csv"  # success per goal and policy
 PLANNING_FILES = ("search.csv", "episodes.csv", CLOSED_LOOP)
 PLANNING_REPORT = "planning.md"  # written last by the planning stage
+SWEEP_FIGURES_DIR = "sweep_figures"
+# The sweep's heat maps over object K x bottleneck (summary column -> what it measures), drawn by
+# summarize; here so the Snakefile names their files without importing matplotlib.
+SWEEP_HEATMAPS = {
+    "bn_effect_acc": "network effect accuracy (Table 1)",
+    "bn_object_acc": "network object accuracy (Table 1)",
+    "bn_action_acc": "network action accuracy (Table 1)",
+    "object_nmi": "object categories against the true types (NMI)",
+    "tuple_acc_p0.25": "true (action, object) tuple in the set at p > 0.25 (Table 3)",
+}
 SCENE_FIGURE = "scene.png"
 FEATURE_FIGURES = ("features_cylinder.png", "features_by_object.png")
 
@@ -187,6 +197,7 @@ class ExperimentPaths:
     effect_categories = _in("learn_effects", "effects", EFFECT_CATEGORIES)
     svm_dir = _in("learn_svm", "svm")
     summary = _in("summarize", SUMMARY)
+    sweep_figures_dir = _in("summarize", SWEEP_FIGURES_DIR)
     report = _in("summarize", REPORT, doc="Written last by summarize: its presence says the sweep is summarised.")
     planning_dir = _in("plan", "planning")
     planning_report = _in("plan", "planning", PLANNING_REPORT)
@@ -211,6 +222,14 @@ class ExperimentPaths:
     def point(self, object_k: Any, bottleneck: Any) -> PointPaths:
         name = point_name(object_k, bottleneck)
         return PointPaths(self.root("learn_point") / "sweep" / name, self.root("evaluate_point") / "sweep" / name)
+
+    def sweep_heatmap(self, metric: str) -> Path:
+        """One of the SWEEP_HEATMAPS."""
+        return self.sweep_figures_dir / f"{metric}.png"
+
+    @property
+    def sweep_heatmaps(self) -> list[Path]:
+        return [self.sweep_heatmap(metric) for metric in SWEEP_HEATMAPS]
 
     @property
     def planning_files(self) -> list[Path]:

@@ -161,6 +161,47 @@ def grid(o):
     return [(k, b) for k in o.cfg.sweep.object_k for b in o.cfg.sweep.bottleneck]
 
 
+# --- the HTML report: `snakemake --report results/<exp>/report.html` ---------------------
+# Outputs a reader needs are marked with report(): a caption in workflow/report/<caption>.rst
+# (relative to the rule files, as Snakemake resolves it), a category and subcategory for the
+# report's index, and labels that line up the entries of one subcategory.
+
+def for_report(files, entries, labels=None):
+    """``files`` with those whose name is in ``entries`` (name -> (caption, category,
+    subcategory)) marked for the report, the others unmarked."""
+    marked = []
+    for f in map(str, files):
+        entry = entries.get(Path(f).name)
+        marked.append(f if entry is None else report(f, caption=f"../report/{entry[0]}.rst", category=entry[1],
+                                                       subcategory=entry[2], labels=labels))
+    return marked
+
+
+def point_labels(stage):
+    """A sweep point's labels: object K and bottleneck, which group the sweep in the report's
+    index; in a study also the variant, whose runs share the points."""
+    def labels(wildcards):
+        point = {"object K": wildcards.object_k, "bottleneck": wildcards.bottleneck}
+        return {"variant": owner(stage, wildcards).paths.variant(stage), **point} if config.get("study") else point
+    return labels
+
+
+POINT_REPORT = {  # what a reader sees of every sweep point
+    "table1_argmax.csv": ("table1", "Tables 1-5", "Table 1: argmax"),
+    "table2_threshold_sets.csv": ("table2", "Tables 1-5", "Table 2: threshold sets"),
+    "table3_action_object_tuples.csv": ("table3", "Tables 1-5", "Table 3: (action, object) given the effect"),
+    "table4_missing_argmax.csv": ("table4", "Tables 1-5", "Table 4: missing information, argmax"),
+    "table5_missing_threshold_sets.csv": ("table5", "Tables 1-5", "Table 5: missing information, threshold sets"),
+    "cluster_quality.csv": ("cluster_quality", "Tables 1-5", "Cluster quality against the true types"),
+    "latent_space.png": ("latent_space", "Figures", "Fig. 5: object categories in the latent space"),
+    "threshold_curves.png": ("threshold_curves", "Figures", "Threshold curves"),
+    "confusion_matrices.png": ("confusion_matrices", "Figures", "Confusion matrices"),
+    "p_effect_given_object_action.png": ("p_effect", "Figures", "p(e | o, a)"),
+    "effect_prototypes.png": ("effect_prototypes", "Figures", "Effect prototypes"),
+    paths.CONFIG: ("point_config", "Configuration", "Every key a sweep point depends on"),
+}
+
+
 # --- what the rules read: input functions of the job's wildcards ---------------------
 
 def learn_point_inputs(wildcards):

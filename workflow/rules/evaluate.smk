@@ -25,7 +25,7 @@ rule evaluate_point:
     input:
         evaluate_point_inputs,
     output:
-        POINT.evaluated(),
+        for_report(POINT.evaluated(), POINT_REPORT, point_labels("evaluate_point")),
     params:
         cfg=trigger("evaluate_point"),
         overrides=overrides("evaluate_point"),
@@ -47,13 +47,16 @@ rule evaluate_point:
 
 
 rule summarize:
-    """The sweep summary, the parent MLflow run and report.md beside the paper's numbers."""
+    """The sweep summary and its heat maps, the parent MLflow run and report.md beside the paper's numbers."""
     input:
         from_owner("summarize", lambda o: [*[o.paths.point(k, b).metrics for k, b in grid(o)],
                                            o.paths.planning_report]),
     output:
-        PAT.summary,
-        PAT.report,
+        report(PAT.summary, caption="../report/sweep_summary.rst", category="Sweep", subcategory="Summary"),
+        [report(PAT.sweep_heatmap(metric), caption="../report/sweep_heatmap.rst", category="Sweep",
+                subcategory="Heat maps over object K x bottleneck", labels={"number": what})
+         for metric, what in paths.SWEEP_HEATMAPS.items()],
+        report(PAT.report, caption="../report/report_md.rst", category="Sweep", subcategory="Summary"),
     params:
         cfg=trigger("summarize"),
         overrides=overrides("summarize"),

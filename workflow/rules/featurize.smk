@@ -27,7 +27,9 @@ rule feature_figures:
     input:
         from_owner("feature_figures", lambda o: o.paths.features),
     output:
-        PAT.feature_figures,
+        [report(figure, caption="../report/fig4.rst", category="Figures", subcategory="Fig. 4: object features",
+                labels={"figure": what})
+         for figure, what in zip(PAT.feature_figures, ("one cylinder", "mean of each object type"))],
     params:
         overrides=overrides("feature_figures"),
     log:

@@ -84,7 +84,7 @@ rule learn_point:
     input:
         learn_point_inputs,
     output:
-        POINT.learned(),
+        for_report(POINT.learned(), POINT_REPORT, point_labels("learn_point")),
     params:
         cfg=trigger("learn_point"),
         overrides=overrides("learn_point"),

@@ -3,6 +3,10 @@
 # this rule compares them side by side. Included only when a study is asked for.
 STUDY = load_study(config["study"])
 STUDY_DIR = study_dir(PLAIN.run.exp_dir, config["study"])
+STUDY_REPORT = {  # the comparison in the report (comparison.md holds the same table, for GitHub)
+    "comparison.csv": ("study_table", f"Study {config['study']}", "Comparison table"),
+    "comparison.png": ("study_figure", f"Study {config['study']}", "Comparison figure"),
+}
 
 
 rule compare_study:
@@ -10,7 +14,7 @@ rule compare_study:
     input:
         lambda wildcards: [p for _, _, metrics, loop in study_members() for p in (metrics, loop) if p],
     output:
-        study_targets(),
+        for_report(study_targets(), STUDY_REPORT),
     params:
         study=config.get("study"),
         out=STUDY_DIR,

@@ -163,3 +163,32 @@ def effect_heatmap(p_effect: np.ndarray, action_names: Sequence[str], path) -> N
     np.atleast_1d(axes)[0].set_ylabel("object category")
     fig.colorbar(image, ax=axes, shrink=0.8, label="p(e | o, a)")
     _save(fig, path)
+
+
+def sweep_heatmap(values: pd.DataFrame, title: str, reference: tuple[int, int], path,
+                  paper_value: float | None = None, percent: bool = True) -> None:
+    """One headline number over the sweep grid: object K as rows, bottleneck as columns, each
+    cell's value printed in it; the paper's reference point framed (and its number, where the
+    paper gives one, in the title). ``values`` has columns object_k, bottleneck, value."""
+    grid = values.pivot(index="object_k", columns="bottleneck", values="value").sort_index().sort_index(axis=1)
+    cells = grid.to_numpy(dtype=float)
+    fig, ax = plt.subplots(figsize=(1.3 * cells.shape[1] + 2.4, 1.0 * cells.shape[0] + 1.6))
+    image = ax.imshow(cells, cmap="viridis", aspect="auto")
+    low, high = np.nanmin(cells), np.nanmax(cells)
+    for (i, j), value in np.ndenumerate(cells):
+        text = "n/a" if np.isnan(value) else (f"{100 * value:.1f}%" if percent else f"{value:.3f}")
+        # dark text on the bright end of viridis, light text elsewhere
+        bright = high > low and (value - low) / (high - low) > 0.6
+        ax.text(j, i, text, ha="center", va="center", fontsize=10, color="black" if bright else "white")
+    ax.set_xticks(range(cells.shape[1]), [str(b) for b in grid.columns])
+    ax.set_yticks(range(cells.shape[0]), [str(k) for k in grid.index])
+    ax.set_xlabel("bottleneck (latent dimensions)")
+    ax.set_ylabel("object K")
+    k, b = reference
+    if k in grid.index and b in grid.columns:
+        row, col = list(grid.index).index(k), list(grid.columns).index(b)
+        ax.add_patch(plt.Rectangle((col - 0.5, row - 0.5), 1, 1, fill=False, edgecolor="red", lw=2.5))
+    paper = "" if paper_value is None else (f"; paper {100 * paper_value:.1f}%" if percent else f"; paper {paper_value:.3f}")
+    ax.set_title(f"{title}\nred frame: the paper's point, K = {k}, bottleneck = {b}{paper}", fontsize=9)
+    fig.colorbar(image, ax=ax, shrink=0.8)
+    _save(fig, path)
