@@ -16,7 +16,7 @@ from aff.config import compose, validate
 from aff.paths import ExperimentPaths
 from aff.plan.goals import make_goals
 from aff.plan.learned import load_learned
-from aff.plan.search import NoPlanFound, best_first, exhaustive
+from aff.plan.search import NoPlanFound, best_first, exhaustive, most_likely_to_succeed
 
 
 def _timed_searches(search, starts, goals):
@@ -48,7 +48,7 @@ def main(argv: list[str]) -> None:
 
     t0 = time.perf_counter()
     for s in starts:
-        net.effect_proba(s[None])
+        net.branches(s[None])
     print(f"one-state expansion (categorise + CPT lookup): {(time.perf_counter() - t0) / len(starts) * 1e3:.3f} ms")
     print(f"depth {plan.depth}, {len(starts)} test states x {len(goals)} goals:")
     for t in plan.thresholds:
@@ -56,6 +56,8 @@ def main(argv: list[str]) -> None:
         print(f"  best-first threshold {t:<5g} {ms:8.2f} ms/plan  {nodes:7.1f} nodes  plan found {found:.0%}")
     ms, nodes, found = _timed_searches(lambda g, s: exhaustive(net, g, s, s, plan.depth), starts, goals)
     print(f"  exhaustive              {ms:8.2f} ms/plan  {nodes:7.1f} nodes  plan found {found:.0%}")
+    ms, nodes, found = _timed_searches(lambda g, s: most_likely_to_succeed(net, g, s, s, plan.depth), starts, goals)
+    print(f"  most likely to succeed  {ms:8.2f} ms/plan  {nodes:7.1f} nodes  plan found {found:.0%}")
     ms, nodes, found = _timed_searches(lambda g, s: best_first(models.svm_model, g, s, s, plan.depth, 0.0),
                                        starts, goals)
     print(f"  svm one-step model      {ms:8.2f} ms/plan  {nodes:7.1f} nodes  plan found {found:.0%}")

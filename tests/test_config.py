@@ -153,7 +153,10 @@ def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():
     assert changed("cluster.effect_k=4") == {"learn_effects", "learn_point"}
     assert changed("ae.bottleneck=2") == set()  # a wildcard of its jobs, not a trigger
     assert changed("ae.lr=0.01") == {"learn_autoencoder"}
-    assert changed("sim.camera.noise_variance_cm2=0.3") == {"simulate", "scene_figure", "plan"}
+    assert changed("sim.camera.noise_variance_cm2=0.3") == {"simulate", "scene_figure", "oracle", "plan"}
+    # the oracle needs no learned model, only the scenes and what decides success on them
+    assert changed("plan.models=[conditioned]", "plan.threshold=0.2") == {"plan"}
+    assert changed("plan.depth=2") == {"oracle", "plan"}
     assert "featurize" in changed("seed=3") and "simulate" in changed("seed=3")
 
 

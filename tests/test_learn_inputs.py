@@ -197,8 +197,10 @@ def test_effect_categories_and_planning_read_the_views(ablated):
     models = load_learned(exp, 4, 3, "pca", cfg.inputs)
     assert (models.network_model.categorize(states) == learned).all()
     gone_category = effects[gone][0]
-    np.testing.assert_array_equal(models.svm_model.prototypes[gone_category][1:], 0)
-    assert models.svm_model.effect_proba(states[:3]).shape == (3, 4, models.svm_model.prototypes.shape[0])
+    proba, children = models.svm_model.branches(states[:3])
+    assert proba.shape == (3, 4, effects.max() + 1) and children.shape == (3, 4, effects.max() + 1, states.shape[1])
+    # the vanished category's prototype zeroes nothing but the visibility: 1 - 1 = 0 from a visible start
+    np.testing.assert_array_equal(children[:, :, gone_category, 1:], np.broadcast_to(states[:3, None, 1:], (3, 4, states.shape[1] - 1)))
     with pytest.raises(ConfigError, match="inputs.object_set"):
         load_learned(exp, 4, 3, "pca", OmegaConf.merge(cfg.inputs, {"object_set": "all"}))
 

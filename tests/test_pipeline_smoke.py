@@ -171,15 +171,17 @@ def test_mlflow_runs_agree_with_metrics_json(smoke):
 
 def test_planning_table_is_there(smoke):
     from aff.config import compose
-    from aff.plan.closed_loop import POLICIES
+    from aff.plan.closed_loop import PLANNERS, policy_name
 
     work, _ = smoke
     plan = compose("smoke").plan
     table = pd.read_csv(work / "results/smoke/planning/closed_loop.csv")
+    table = table[table.object_type == "all"]
     episodes = pd.read_csv(work / "results/smoke/planning/episodes.csv")
     # every configured goal with every policy, once each, in goal order
+    policies = [*(policy_name(p, m) for m in plan.models for p in PLANNERS), "random", "fixed", "oracle"]
     assert [(g.split()[0], p) for g, p in zip(table.goal, table.policy)] == [(g, p) for g in plan.goals
-                                                                            for p in POLICIES]
+                                                                            for p in policies]
     assert (episodes.groupby(["goal", "policy"]).size() == plan.episodes).all()
     # the rates are the episodes' counts (an "unseen" start is not an attempt)
     attempted = episodes[episodes.outcome != "unseen"].groupby(["goal", "policy"])["success"]
@@ -243,7 +245,7 @@ def test_unknown_experiment_fails_the_dry_run(tmp_path):
 
 # Every rule of the smoke experiment with its number of jobs (2 shards, a 2 x 2 sweep grid).
 EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 1, "feature_figures": 1, "learn_effects": 1,
-              "learn_autoencoder": 2, "learn_svm": 1, "learn_point": 4, "evaluate_point": 4, "plan": 1,
+              "learn_autoencoder": 2, "learn_svm": 1, "learn_point": 4, "evaluate_point": 4, "oracle": 1, "plan": 1,
               "summarize": 1, "all": 1}
 
 
@@ -251,7 +253,8 @@ EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 1, "feature_figures
     (["cluster.space=pca"], {"learn_point": 4, "evaluate_point": 4, "plan": 1, "summarize": 1, "all": 1}),
     (["ablation=no_shape"], {"learn_effects": 1, "learn_svm": 1, "learn_point": 4, "evaluate_point": 4, "plan": 1,
                              "summarize": 1, "all": 1}),
-    (["plan.episodes=2"], {"plan": 1, "summarize": 1, "all": 1}),
+    (["plan.episodes=2"], {"oracle": 1, "plan": 1, "summarize": 1, "all": 1}),
+    (["plan.models=[conditioned]"], {"plan": 1, "summarize": 1, "all": 1}),  # the oracle needs no model
     (["sim.camera.noise_variance_cm2=0.3"], EVERYTHING),
     (["sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001"], {}),  # runtime knobs
 ])

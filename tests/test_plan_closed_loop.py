@@ -1,4 +1,5 @@
-"""Closed loop in PyBullet with a hand-built one-step model: plan, act, perceive, judge."""
+"""Closed loop in PyBullet with a hand-built one-step model: plan, act, perceive, judge; and the
+oracle in a scripted scene (a small box in the middle of the table, pushed to the right)."""
 
 import numpy as np
 import pytest
@@ -9,6 +10,7 @@ from aff.data.shards import ACTIONS
 from aff.plan.closed_loop import OUTCOMES, perceiver, run_episode
 from aff.plan.goals import FeatureLayout, Goal
 from aff.plan.model import NetworkModel
+from aff.plan.search import planner
 
 pytestmark = pytest.mark.slow  # runs PyBullet
 
@@ -49,7 +51,7 @@ def _episode(world, goal, policy, seed, object_type="box_small", depth=2):
     scene.reset(object_type, rng)
     before = scene.object_pose()
     result = run_episode(scene, perceiver(scene, featurize, rng), goal, policy, MODEL, MODEL, depth=depth,
-                         threshold=0.15, replan=True, actions=ACTIONS,
+                         search=planner("paper", 0.15), replan=True, actions=ACTIONS,
                          action_rng=np.random.default_rng(seed + 1))
     return before, result
 
@@ -80,6 +82,66 @@ def test_random_policy_is_repeatable_and_bounded(world):
     assert np.isnan(a.plan_probability)
 
 
-def test_unknown_policy(world):
-    with pytest.raises(ValueError, match="policy 'greedy' unknown"):
-        _episode(world, Goal("left", 0.06, LAYOUT), "greedy", seed=1)
+def test_a_planning_policy_needs_a_model(world):
+    scene, featurize = world
+    rng = np.random.default_rng(1)
+    scene.reset("box_small", rng)
+    with pytest.raises(ValueError, match="policy 'greedy' plans, so it needs a one-step model and a search"):
+        run_episode(scene, perceiver(scene, featurize, rng), Goal("left", 0.06, LAYOUT), "greedy", None, None,
+                    depth=2, search=None, replan=True, actions=ACTIONS)
+
+
+# ------------------------------------------- the oracle in a scripted scene
+
+def _centred_box_seed(scene):
+    """A seed whose small box rests well inside the table: two pushes either way keep it there."""
+    for seed in range(100):
+        scene.reset("box_small", np.random.default_rng(seed))
+        x, y = scene.object_pose()[:2]
+        if abs(y) < 0.08 and -0.2 < x < 0.05:
+            return seed
+    raise AssertionError("no centred placement in 100 seeds")
+
+
+def test_oracle_finds_the_known_best_sequence(world):
+    from aff.plan.oracle import oracle_search
+
+    scene, featurize = world
+    seed = _centred_box_seed(scene)
+    goal = Goal("right", 0.15, LAYOUT)  # one push moves a box about 10 cm: two are needed
+
+    def search():
+        noise = np.random.default_rng(seed)
+        scene.reset("box_small", noise)
+        return oracle_search(scene, perceiver(scene, featurize, noise), noise, goal, ACTIONS, depth=3)
+
+    result, simulated = search()
+    assert result.success and result.outcome == "reached"
+    assert result.actions == ("push_right", "push_right")
+    # breadth-first in action order: the 4 single actions, push_left's 4 continuations, then
+    # push_right + push_left and push_right + push_right
+    assert simulated == 4 + 4 + 2
+    again, simulated_again = search()  # deterministic
+    assert (again.actions, again.final_pose, simulated_again) == (result.actions, result.final_pose, simulated)
+
+    # replayed from the seeds without snapshots, the sequence reaches the goal just the same
+    noise = np.random.default_rng(seed)
+    scene.reset("box_small", noise)
+    perceive = perceiver(scene, featurize, noise)
+    origin = perceive()
+    for action in result.actions:
+        scene.execute(action)
+    assert goal.reached(origin, perceive())
+    assert tuple(scene.object_pose()) == result.final_pose
+
+
+def test_oracle_reports_an_unachievable_goal(world):
+    from aff.plan.oracle import oracle_search
+
+    scene, featurize = world
+    noise = np.random.default_rng(0)
+    scene.reset("box_large", noise)  # wider than the open fingers: it cannot be lifted
+    result, simulated = oracle_search(scene, perceiver(scene, featurize, noise), noise, Goal("lifted", 0.05, LAYOUT),
+                                      ACTIONS, depth=2)
+    assert not result.success and result.outcome == "not_reached" and result.actions == ()
+    assert 4 < simulated <= 4 + 16  # the second level, less the prefixes that lost the box

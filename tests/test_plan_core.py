@@ -108,8 +108,11 @@ def test_table_network_posterior_by_hand():
 
 
 def test_network_model_is_p_effect_given_the_states_category_and_each_action():
-    proba = MODEL.effect_proba(np.stack([state(kind=1.0), state(kind=0.0)]))  # a box, then a ball
+    states = np.stack([state(kind=1.0), state(kind=0.0)])  # a box, then a ball
+    proba, children = MODEL.branches(states)
     assert proba.shape == (2, len(ACTIONS), len(PROTOTYPES))
+    # the paper's model: each branch adds its effect category's prototype, whatever o and a
+    np.testing.assert_allclose(children, np.broadcast_to(states[:, None, None, :] + PROTOTYPES[None, None], children.shape))
     np.testing.assert_allclose(proba[0], P_EFFECT[BOX])
     np.testing.assert_allclose(proba[1], P_EFFECT[BALL])
     # the planner's one-step choice: pushing forward is the likeliest way to make a box go farther

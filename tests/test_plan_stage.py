@@ -1,4 +1,5 @@
-"""The planning stage end to end on a tiny simulated dataset: learn, search, closed loop."""
+"""The oracle and planning stages end to end on a tiny simulated dataset: learn, search,
+closed loop against the oracle."""
 
 from pathlib import Path
 
@@ -54,6 +55,7 @@ def _simulated_features(cfg, path):
 @pytest.fixture(scope="module")
 def planned(tmp_path_factory):
     from aff.learn.stages import learn_autoencoder, learn_effects, learn_point, learn_svms
+    from aff.plan.oracle import run_oracle
     from aff.plan.stage import run_planning
 
     root = tmp_path_factory.mktemp("plan_stage")
@@ -68,6 +70,7 @@ def planned(tmp_path_factory):
     learn_svms(exp.features, exp.effects_dir, exp.svm_dir, cfg.svm, inputs=cfg.inputs)
     learn_point(exp.features, exp.effects_dir, exp.ae_dir(3), exp.point(4, 3).dir, inputs=cfg.inputs, cluster=cfg.cluster,
                 bottleneck=3, bn=cfg.bn, svm=cfg.svm, record="")
+    run_oracle(cfg, exp)
     run_planning(cfg, exp)
     assert exp.planning_dir == root / "smoke" / "planning"  # the default layout: <paths.results>/<exp_name>/planning
     return cfg, exp.planning_dir
@@ -75,21 +78,33 @@ def planned(tmp_path_factory):
 
 def test_stage_writes_every_table(planned):
     _, out = planned
-    assert {p.name for p in out.iterdir()} == {"search.csv", "episodes.csv", "closed_loop.csv", "planning.md"}
-    assert "## Planning with the learned affordances" in (out / "planning.md").read_text()
+    assert {p.name for p in out.iterdir()} == {"search.csv", "episodes.csv", "closed_loop.csv", "planning.md",
+                                               "oracle.csv"}
+    report = (out / "planning.md").read_text()
+    assert "## Planning with the learned affordances" in report
+    assert "The oracle is an upper bound of the simulator, not a policy" in report
 
 
 def test_closed_loop_table_has_every_goal_and_policy(planned):
     _, out = planned
     summary = pd.read_csv(out / "closed_loop.csv")
-    assert list(summary["policy"]) == ["network", "svm", "random"] * 2
-    assert summary["goal"].str.split().str[0].tolist() == ["left"] * 3 + ["gone"] * 3
-    for rate in ("success_rate", "pose_success_rate"):
+    policies = ["network/paper", "svm/paper", "network/conditioned", "svm/conditioned", "random", "fixed", "oracle"]
+    overall = summary[summary["object_type"] == "all"]
+    assert list(overall["policy"]) == policies * 2
+    assert overall["goal"].str.split().str[0].tolist() == ["left"] * 7 + ["gone"] * 7
+    for rate in ("success_rate", "pose_success_rate", "achievable"):
         assert ((summary[rate] >= 0) & (summary[rate] <= 1)).all()
     episodes = pd.read_csv(out / "episodes.csv")
-    assert len(episodes) == 2 * 2 * 3 and (episodes["steps"] <= 2).all()
-    # the three policies meet the same scenes
+    assert len(episodes) == 2 * 2 * len(policies) and (episodes["steps"] <= 2).all()
+    # every policy meets the same scenes, and none succeeds where the oracle does not
     assert episodes.groupby(["goal", "episode"])["object_type"].nunique().eq(1).all()
+    oracle = episodes[episodes["policy"] == "oracle"].set_index(["goal", "episode"])["success"]
+    for row in episodes[episodes["success"]].itertuples():
+        assert oracle[(row.goal, row.episode)], row
+    # per object type, the rows of each type count that type's scenes
+    typed = summary[summary["object_type"] != "all"]
+    for (goal, policy), rows in typed.groupby(["goal", "policy"]):
+        assert rows["episodes"].sum() == overall.set_index(["goal", "policy"]).loc[(goal, policy), "episodes"]
 
 
 def test_planner_categorises_states_as_learning_did(planned):
@@ -108,7 +123,7 @@ def test_planner_categorises_states_as_learning_did(planned):
 def test_search_at_threshold_zero_matches_exhaustive(planned):
     _, out = planned
     search = pd.read_csv(out / "search.csv")
-    for goal, rows in search.groupby("goal"):
+    for _, rows in search.groupby("goal"):
         zero = rows[(rows["search"] == "network") & (rows["threshold"] == 0.0)].iloc[0]
         full = rows[rows["search"] == "network exhaustive"].iloc[0]
         assert zero["plan_found"] == full["plan_found"]

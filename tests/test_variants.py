@@ -22,11 +22,12 @@ def moved(*overrides):
     (("ae.bottleneck=2", "cluster.object_k=5", "sim.shard=1"), set()),  # a job's wildcards, not a variant
     (("cluster.space=pca",), {"learn_point", "evaluate_point", "plan", "summarize"}),
     (("ablation=pca",), {"learn_point", "evaluate_point", "plan", "summarize"}),
-    (("plan.episodes=10",), {"plan", "summarize"}),
+    (("plan.episodes=10",), {"oracle", "plan", "summarize"}),
+    (("plan.models=[conditioned]",), {"plan", "summarize"}),  # the oracle needs no model
     (("eval.curve_points=11",), {"evaluate_point", "summarize"}),
     (("ablation=shape",), {"learn_autoencoder", "learn_svm", "learn_point", "evaluate_point", "plan", "summarize"}),
     (("ablation=no_shape",), {"learn_effects", "learn_svm", "learn_point", "evaluate_point", "plan", "summarize"}),
-    (("learn_seed=1",), EVERY_STAGE - DATA - {"track_init"}),
+    (("learn_seed=1",), EVERY_STAGE - DATA - {"track_init", "oracle"}),
     (("sim.camera.noise_variance_cm2=0.3",), EVERY_STAGE - {"track_init"}),
     (("seed=3",), EVERY_STAGE - {"track_init"}),
 ])

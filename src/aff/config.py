@@ -47,8 +47,11 @@ STAGES: dict[str, dict[str, tuple[str, ...]]] = {
     "track_init": {"reads": ("exp_name", "tracking"), "wildcards": (), "upstream": ()},
     "evaluate_point": {"reads": ("seed", "inputs", "eval", "tracking"), "wildcards": (),
                        "upstream": ("learn_point", "learn_svm")},
+    "oracle": {"reads": ("seed", "sim", "perception", "plan.goals", "plan.distance_m", "plan.lift_m",
+                         "plan.visible_min", "plan.depth", "plan.episodes"),
+               "wildcards": (), "upstream": ()},
     "plan": {"reads": ("seed", "inputs", "plan", "sim", "perception", "tracking"), "wildcards": (),
-             "upstream": ("learn_point", "learn_svm")},
+             "upstream": ("learn_point", "learn_svm", "oracle")},
     "summarize": {"reads": ("sweep", "eval", "svm", "tracking"), "wildcards": (),
                   "upstream": ("evaluate_point", "plan")},
 }

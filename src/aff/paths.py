@@ -46,6 +46,7 @@ STORE = "tracking/store.json"
 CLOSED_LOOP = "closed_loop.csv"  # success per goal and policy
 PLANNING_FILES = ("search.csv", "episodes.csv", CLOSED_LOOP)
 PLANNING_REPORT = "planning.md"  # written last by the planning stage
+ORACLE = "oracle.csv"  # the oracle and the fixed policy per closed-loop scene (the oracle stage)
 SWEEP_FIGURES_DIR = "sweep_figures"
 # The sweep's heat maps over object K x bottleneck (summary column -> what it measures), drawn by
 # summarize; here so the Snakefile names their files without importing matplotlib.
@@ -202,6 +203,7 @@ class ExperimentPaths:
     planning_dir = _in("plan", "planning")
     planning_report = _in("plan", "planning", PLANNING_REPORT)
     closed_loop = _in("plan", "planning", CLOSED_LOOP)
+    oracle = _in("oracle", "planning", ORACLE)
 
     def ae_dir(self, bottleneck: Any) -> Path:
         return self.root("learn_autoencoder") / "ae" / f"bottleneck~{bottleneck}"

@@ -54,6 +54,8 @@ ObjectType = Literal[OBJECT_TYPES]  # type: ignore[valid-type]
 Action = Literal[ACTIONS]  # type: ignore[valid-type]
 GoalKind = Literal["left", "right", "farther", "lifted", "gone"]
 GOAL_KINDS: tuple[str, ...] = get_args(GoalKind)
+PlanModel = Literal["paper", "conditioned"]
+PLAN_MODELS: tuple[str, ...] = get_args(PlanModel)
 
 
 def distinct_list(item: Any, min_length: int = 1) -> Any:
@@ -399,6 +401,17 @@ class Plan(Section):
     """closed-loop episodes per goal and policy, each on a fresh random scene"""
     replan: bool = True
     """re-plan from the perceived state after every executed action (else run the plan open-loop)"""
+    models: distinct_list(PlanModel) = ["paper", "conditioned"]
+    """one-step models the network and SVM policies plan with, side by side (aff.plan.model).
+    paper: as in [29], a branch adds its effect category's mean effect, and the search follows
+    the most probable branch sequence, pruned at `threshold`; conditioned: the mean effect of
+    the (object category, action, effect category), the object keeps its category along a
+    predicted path, an object predicted outside perception.workspace is gone, and the plan is
+    the action sequence most likely to reach the goal over every branch. The first model also
+    gives the search statistics."""
+    min_branch_count: Annotated[int, Field(ge=1)] = 20
+    """conditioned: an (object category, action, effect category) needs this many train
+    interactions for a mean effect of its own, else (action, effect category)'s is used"""
 
 
 class Tracking(Section):

@@ -93,7 +93,8 @@ MEM_MB = {  # measured peak (MB) in brackets, paper scale, 2026-12-13
     "track_init": 290,         # 245
     "evaluate_point": 430,     # 366
     "summarize": 290,          # 248
-    "plan": 660,               # 574
+    "oracle": 300,             # 259
+    "plan": 770,               # 673
 }
 # BLAS, OpenMP (scikit-learn's K-means) and torch (aff.apps.stage_app) each start one
 # thread per core unless told; a job gets exactly the `threads:` its rule declares.
@@ -223,7 +224,7 @@ def plan_inputs(wildcards):
     o = owner("plan", wildcards)
     point = o.paths.point(o.cfg.plan.object_k, o.cfg.plan.bottleneck)
     return [o.paths.features, o.paths.effect_categories, o.paths.shared_svm("effect_from_object_action"),
-            point.network, point.object_model,
+            point.network, point.object_model, point.categories, o.paths.oracle,
             *([o.paths.ae_model(o.cfg.plan.bottleneck)] if uses_autoencoder(o) else []),
             *([o.paths.store] if o.cfg.tracking.enabled else [])]
 

@@ -2,7 +2,8 @@
 
 Reads ``<exp_dir>/features.parquet``, ``<exp_dir>/effects/``, ``<exp_dir>/svm/``, the sweep point
 ``<exp_dir>/sweep/object_k~<plan.object_k>/bottleneck~<plan.bottleneck>/`` (and, for
-``cluster.space=ae``, ``<exp_dir>/ae/bottleneck~<plan.bottleneck>/``); writes
+``cluster.space=ae``, ``<exp_dir>/ae/bottleneck~<plan.bottleneck>/``), the oracle stage's
+``<exp_dir>/planning/oracle.csv``; writes
 ``<exp_dir>/planning/`` (search.csv, episodes.csv, closed_loop.csv, planning.md) and an
 MLflow run when ``tracking.enabled``.
 """

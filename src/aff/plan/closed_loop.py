@@ -1,12 +1,15 @@
 """Executing plans in the simulator: sense, featurise, plan, act, sense again.
 
-Each episode is a fresh random scene (object type and placement) drawn from its own seed;
-the three policies meet exactly the same scenes and camera noise, so their success rates
-are paired comparisons:
+Each episode is a fresh random scene (``aff.plan.scenes``); every policy meets exactly the
+same scenes and camera noise, so their success rates are paired comparisons:
 
-- ``network``: best-first plan with the Bayesian network as the one-step model,
-- ``svm``:     the same search with the deterministic SVM effect predictor of [29],
-- ``random``:  a uniformly random action each step.
+- ``network/<model>``: best-first plan with the Bayesian network and the one-step model
+  ``<model>`` of ``plan.models`` (``aff.plan.model``),
+- ``svm/<model>``: the same search with the deterministic SVM effect predictor of [29],
+- ``random``: a uniformly random action each step,
+- ``fixed``: the action that matches the goal, repeated (``aff.plan.oracle.fixed_action``).
+
+``aff.plan.oracle`` runs ``fixed`` and the oracle (every action sequence) on the same scenes.
 
 Success is judged on the perceived features, with the same goal test the planner uses;
 an episode ends when the goal is reached, when the object is lost from view (for every
@@ -25,9 +28,17 @@ from aff.data import range_codec
 from aff.data.features import VISIBILITY_FEATURE
 from aff.plan.goals import Goal
 from aff.plan.model import OneStepModel
-from aff.plan.search import NoPlanFound, best_first, success_probability
+from aff.plan.scenes import EpisodeScene
+from aff.plan.search import NoPlanFound, Search, success_probability
 
-POLICIES = ("network", "svm", "random")
+PLANNERS = ("network", "svm")  # the policies that plan, each with every one-step model
+MODEL_FREE = ("random", "fixed")
+
+
+def policy_name(planner: str, model: str) -> str:
+    return f"{planner}/{model}"
+
+
 OUTCOMES = ("reached", "no_plan", "lost", "not_reached", "unseen")
 
 
@@ -59,14 +70,19 @@ class EpisodeResult:
 
 
 def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: str, model: OneStepModel | None,
-                judge: OneStepModel, depth: int, threshold: float, replan: bool, actions: tuple[str, ...],
-                action_rng: np.random.Generator) -> EpisodeResult:
+                judge: OneStepModel | None, depth: int, search: Search | None, replan: bool, actions: tuple[str, ...],
+                action_rng: np.random.Generator | None = None,
+                fixed: Callable[[np.ndarray], str] | None = None) -> EpisodeResult:
     """One episode in an already reset ``scene``; ``perceive`` senses and featurises it.
 
-    ``judge`` (the network model) scores the first plan's predicted success for every policy.
+    The planners plan with ``search`` (``aff.plan.search.planner``) over ``model``; ``judge``
+    (the network model) scores their first plan's predicted success; ``action_rng`` draws the
+    random policy's actions; ``fixed`` gives the fixed policy's action from the first
+    perceived state.
     """
-    if policy not in POLICIES:
-        raise ValueError(f"policy {policy!r} unknown; expected one of {list(POLICIES)}")
+    if policy not in MODEL_FREE and (model is None or search is None):
+        raise ValueError(f"policy {policy!r} plans, so it needs a one-step model and a search; the policies "
+                         f"without one are {list(MODEL_FREE)}")
     origin = perceive()
     state = origin
     executed: list[str] = []
@@ -79,10 +95,12 @@ def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: s
     while len(executed) < depth:
         if policy == "random":
             action = actions[int(action_rng.integers(len(actions)))]
+        elif policy == "fixed":
+            action = fixed(origin)
         else:
             if plan is None or replan or plan_step == len(plan):
                 try:
-                    plan = best_first(model, goal, origin, state, depth - len(executed), threshold)
+                    plan = search(model, goal, origin, state, depth - len(executed))
                 except NoPlanFound:
                     outcome = "no_plan"
                     break
@@ -105,3 +123,13 @@ def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: s
             break
     return EpisodeResult(outcome == "reached", outcome, tuple(executed), first_p, first_success, replans,
                          tuple(float(v) for v in scene.object_pose()))
+
+
+def episode_row(goal: Goal, scene: EpisodeScene, policy: str, result: EpisodeResult, start_pose) -> dict:
+    """One row of ``episodes.csv``."""
+    return dict(goal=str(goal), episode=scene.episode, object_type=scene.object_type, policy=policy,
+                success=result.success, outcome=result.outcome,
+                pose_success=goal.reached_by_pose(start_pose, result.final_pose),
+                steps=len(result.actions), actions=" ".join(result.actions), replans=result.replans,
+                plan_probability=result.plan_probability, predicted_success=result.predicted_success,
+                start_pose=list(start_pose), final_pose=list(result.final_pose))

@@ -3,8 +3,8 @@
 Reads what the learning stages wrote (``aff.paths``): the effect categories, the
 object categoriser (K-means on the object space: autoencoder latent, PCA or raw), the
 network, and the SVM effect predictor of [29] (baseline ``effect_from_object_action``).
-The prototype effect of each category is its mean 43-d effect on the train split, read
-through ``inputs.vanished_effect``. States stay 43-d: the object-space models apply
+Each branch's effect vector (``aff.plan.model``) is a mean 43-d effect on the train split,
+read through ``inputs.vanished_effect``. States stay 43-d: the object-space models apply
 ``inputs.object_set`` themselves, and ``svm_predict`` applies it to the SVM's inputs.
 Models fitted on other ``inputs`` than the config's are refused (ConfigError).
 """
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 import pandas as pd
@@ -20,11 +21,19 @@ import pandas as pd
 from aff.data.shards import ACTIONS
 from aff.learn.bayesnet import AffordanceNetwork
 from aff.learn.categories import load_model, load_space_model, nearest_centre
-from aff.learn.inputs import effect_columns, object_columns, object_state_view, read_inputs, train_mask
+from aff.learn.inputs import action_index, effect_columns, object_columns, object_state_view, read_inputs, train_mask
 from aff.learn.svm import load_baseline
 from aff.paths import ExperimentPaths
 from aff.plan.goals import FeatureLayout
-from aff.plan.model import DeterministicModel, NetworkModel, effect_prototypes
+from aff.plan.model import (
+    DeterministicModel,
+    InView,
+    NetworkModel,
+    OneStepModel,
+    conditioned_effects,
+    effect_prototypes,
+)
+from aff.schema import PLAN_MODELS
 
 SVM_BASELINE = "effect_from_object_action"
 
@@ -32,8 +41,8 @@ SVM_BASELINE = "effect_from_object_action"
 @dataclass
 class LearnedModels:
     network: AffordanceNetwork
-    network_model: NetworkModel
-    svm_model: DeterministicModel
+    network_model: OneStepModel
+    svm_model: OneStepModel
     layout: FeatureLayout
     features: pd.DataFrame  # the learning columns of features.parquet
 
@@ -66,8 +75,16 @@ def object_categorizer(exp: ExperimentPaths, object_k: int, bottleneck: int, spa
     return categorize
 
 
-def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, inputs) -> LearnedModels:
-    """The point's models for the planner; ``inputs`` is the config's inputs section."""
+def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, inputs, model: str = "paper",
+                 min_branch_count: int = 1, workspace: Mapping | None = None,
+                 visible_min: float = 0.5) -> LearnedModels:
+    """The point's models for the planner; ``inputs`` is the config's inputs section, ``model``
+    one of ``aff.schema.PLAN_MODELS``; ``conditioned`` also needs ``min_branch_count``
+    and the perception ``workspace``, with ``visible_min`` (``aff.plan.model.InView``)."""
+    if model not in PLAN_MODELS:
+        raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
+    if model == "conditioned" and workspace is None:
+        raise ValueError("the conditioned plan model needs the perception workspace")
     features = exp.features
     df = read_inputs(features, inputs)
     names = tuple(c.removeprefix("init_") for c in object_columns(df))
@@ -77,11 +94,23 @@ def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: st
     if labels.isna().any():
         raise ValueError(f"{effects_path}: no effect category for some interactions of {features}; "
                          "rerun the effects stage")
-    network = AffordanceNetwork.load(_require_file(exp.point(object_k, bottleneck).network, "learn_point"))
+    point = exp.point(object_k, bottleneck)
+    network = AffordanceNetwork.load(_require_file(point.network, "learn_point"))
     n_effects = network.cardinality["effect"]
     train = train_mask(df)
-    prototypes = effect_prototypes(df.loc[train, effect_columns(df)].to_numpy(dtype=np.float64),
-                                   labels.to_numpy(dtype=np.int64)[train], n_effects)
+    train_effects = df.loc[train, effect_columns(df)].to_numpy(dtype=np.float64)
+    train_labels = labels.to_numpy(dtype=np.int64)[train]
+    if model == "paper":
+        effects = effect_prototypes(train_effects, train_labels, n_effects)
+    else:
+        objects = (pd.read_parquet(_require_file(point.categories, "learn_point"))
+                   .set_index("interaction_id")["object_category"].reindex(df["interaction_id"]))
+        if objects.isna().any():
+            raise ValueError(f"{point.categories}: no object category for some interactions of {features}; "
+                             "rerun learn_point")
+        effects = conditioned_effects(train_effects, train_labels, objects.to_numpy(dtype=np.int64)[train],
+                                      action_index(df)[train], object_k, len(ACTIONS), n_effects,
+                                      min_branch_count)
     categorize = object_categorizer(exp, object_k, bottleneck, space, inputs["object_set"])
     svm = load_baseline(_require_file(exp.shared_svm(SVM_BASELINE), "learn_svm"), inputs)
     one_hot = np.eye(len(ACTIONS))
@@ -91,10 +120,11 @@ def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: st
         # the baseline's inputs: object features of inputs.object_set, then the one-hot action (aff.learn.svm)
         return svm.predict(np.hstack([object_state_view(states, object_set), one_hot[actions]]))
 
-    return LearnedModels(
-        network=network,
-        network_model=NetworkModel.from_network(network, object_k, categorize, prototypes, ACTIONS),
-        svm_model=DeterministicModel(svm_predict, prototypes, ACTIONS),
-        layout=FeatureLayout(names),
-        features=df,
-    )
+    layout = FeatureLayout(names)
+    keep = model == "conditioned"
+    network_model = NetworkModel.from_network(network, object_k, categorize, effects, ACTIONS, keep)
+    svm_model = DeterministicModel(svm_predict, effects, ACTIONS, categorize, keep)
+    if model == "conditioned":
+        network_model, svm_model = (InView(m, layout, workspace, visible_min) for m in (network_model, svm_model))
+    return LearnedModels(network=network, network_model=network_model, svm_model=svm_model, layout=layout,
+                         features=df)

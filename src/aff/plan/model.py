@@ -1,28 +1,51 @@
 """One-step forward models: what an action does to an object, in perceptual space.
 
-The planner sees every model through one small protocol: given a state feature vector it
-returns p(effect category | state, action) for every action, and each effect category
-has a prototype effect vector (its mean effect on the train split). The predicted next
-state of a branch is ``state + prototype``, as in [29]. The Bayesian network gives a full
+The planner sees every model through one small protocol: given a batch of state feature
+vectors it returns, for every (action, effect category) branch, p(effect | state, action)
+and the predicted next state. The Bayesian network gives a full
 distribution; the SVM effect predictor of [29] gives a single category (probability 1).
+
+The predicted next state (``plan.model``):
+
+- ``paper``: the state plus the effect category's mean effect on the train split, whatever
+  the object and action, as in [29] (``effect_prototypes``);
+- ``conditioned``: the state plus the mean effect of the train interactions of the state's
+  object category, the action and the effect category (``conditioned_effects``). A push
+  that takes a box 10 cm and one that rolls a ball 40 cm are one effect category; only
+  this tells them apart. The object keeps the category of the perceived start state along
+  a predicted path (pushing a ball does not make it a box: re-categorising predicted states
+  lets the position features change the category), and the prediction keeps to what the
+  camera can see (``InView``): an object whose predicted centre leaves the perception
+  workspace is not visible, and an object no longer visible has no next state.
+
+With ``paper`` the predicted state is categorised again before the next step, as in [29].
+A search asks the model for the one that applies from its start state (``given``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable, Protocol
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Callable, Mapping, Protocol
 
 import numpy as np
 
+from aff.data.features import VISIBILITY_FEATURE
 from aff.learn.bayesnet import effect_table
+
+if TYPE_CHECKING:
+    from aff.plan.goals import FeatureLayout
+
 
 
 class OneStepModel(Protocol):
     actions: tuple[str, ...]
-    prototypes: np.ndarray  # (n_effects, n_features)
 
-    def effect_proba(self, states: np.ndarray) -> np.ndarray:
-        """p(e | state, a) for a batch of states (n, n_features): (n, n_actions, n_effects)."""
+    def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For a batch of states (n, n_features): p(e | state, a), shape (n, n_actions, n_effects),
+        and each branch's predicted next state, (n, n_actions, n_effects, n_features)."""
+
+    def given(self, start: np.ndarray) -> "OneStepModel":
+        """The model for a search from the perceived state ``start``."""
 
 
 def effect_prototypes(effects: np.ndarray, labels: np.ndarray, n_effects: int) -> np.ndarray:
@@ -42,51 +65,161 @@ def effect_prototypes(effects: np.ndarray, labels: np.ndarray, n_effects: int) -
     return sums / counts[:, None]
 
 
+def conditioned_effects(effects: np.ndarray, labels: np.ndarray, objects: np.ndarray, actions: np.ndarray,
+                        n_objects: int, n_actions: int, n_effects: int, min_count: int) -> np.ndarray:
+    """Mean effect per (object category, action, effect category), (n_objects, n_actions, n_effects,
+    n_features). A cell with fewer than ``min_count`` train interactions takes the mean of
+    (action, effect category) over all objects, and failing that of the effect category."""
+    effects = np.asarray(effects, dtype=float)
+    labels, objects, actions = (np.asarray(v, dtype=int) for v in (labels, objects, actions))
+    if not labels.shape == objects.shape == actions.shape == (effects.shape[0],):
+        raise ValueError(f"effects must be (n, features) with one effect, object and action label each; got "
+                         f"{effects.shape}, {labels.shape}, {objects.shape} and {actions.shape}")
+    for name, values, n in (("object", objects, n_objects), ("action", actions, n_actions)):
+        if values.size and not 0 <= values.min() <= values.max() < n:
+            raise ValueError(f"{name} labels span [{values.min()}, {values.max()}]; expected [0, {n})")
+
+    def means(keys: tuple, shape: tuple) -> tuple[np.ndarray, np.ndarray]:
+        cell = np.ravel_multi_index(keys, shape)
+        counts = np.bincount(cell, minlength=int(np.prod(shape)))
+        sums = np.zeros((len(counts), effects.shape[1]))
+        np.add.at(sums, cell, effects)
+        mean = np.divide(sums, counts[:, None], out=np.zeros_like(sums), where=counts[:, None] > 0)
+        return mean.reshape(*shape, -1), counts.reshape(shape)
+
+    table = np.broadcast_to(effect_prototypes(effects, labels, n_effects), (n_objects, n_actions, n_effects,
+                                                                            effects.shape[1]))
+    by_action, count = means((actions, labels), (n_actions, n_effects))
+    table = np.where((count >= min_count)[None, :, :, None], by_action[None], table)
+    by_object, count = means((objects, actions, labels), (n_objects, n_actions, n_effects))
+    return np.where((count >= min_count)[..., None], by_object, table)
+
+
+def _per_branch(effects: np.ndarray, n_actions: int) -> np.ndarray:
+    """(n_effects, F) or (n_objects, n_actions, n_effects, F) effects as the latter (a view)."""
+    effects = np.asarray(effects, dtype=float)
+    if effects.ndim == 2:
+        return np.broadcast_to(effects, (1, n_actions, *effects.shape))
+    if effects.ndim != 4 or effects.shape[1] != n_actions:
+        raise ValueError(f"effect vectors have shape {effects.shape}; expected (effects, features) or "
+                         f"(objects, {n_actions} actions, effects, features)")
+    return effects
+
+
+def _category_of(categorize: Callable[[np.ndarray], np.ndarray], start: np.ndarray):
+    """A categoriser that gives every state the category of ``start``."""
+    category = int(np.asarray(categorize(np.asarray(start, dtype=float)[None, :]))[0])
+    return lambda states: np.full(len(states), category)
+
+
+def _lookup(table: np.ndarray, categories: np.ndarray) -> np.ndarray:
+    # a table shared by every object category has a single row
+    return table[np.zeros(len(categories), dtype=int) if table.shape[0] == 1 else categories]
+
+
 @dataclass
 class NetworkModel:
     """p(e | o, a) of the affordance network, o the object category of the state.
 
     The network has only three discrete nodes, so p(e | o, a) is tabulated once for
-    every (o, a) and a batch of states costs one categorisation.
+    every (o, a) and a batch of states costs one categorisation. ``effects``: the effect
+    vector of each branch, per effect category (n_effects, F) or per (o, a, e).
     """
 
     table: np.ndarray  # (n_objects, n_actions, n_effects)
     categorize: Callable[[np.ndarray], np.ndarray]  # (n, n_features) -> (n,) object categories
-    prototypes: np.ndarray
+    effects: np.ndarray
     actions: tuple[str, ...]
+    keep_category: bool = False  # predicted states keep the start state's category
 
     def __post_init__(self) -> None:
         self.table = np.asarray(self.table, dtype=float)
         if self.table.ndim != 3 or self.table.shape[1] != len(self.actions):
             raise ValueError(f"p(e | o, a) table has shape {self.table.shape}; expected (objects, "
                              f"{len(self.actions)} actions, effects)")
-        if self.table.shape[2] != len(self.prototypes):
+        self.effects = _per_branch(self.effects, len(self.actions))
+        if self.table.shape[2] != self.effects.shape[2]:
             raise ValueError(f"{self.table.shape[2]} effect categories in the network but "
-                             f"{len(self.prototypes)} prototype effects")
+                             f"{self.effects.shape[2]} effect vectors")
 
     @classmethod
-    def from_network(cls, network, n_objects: int, categorize, prototypes, actions) -> "NetworkModel":
+    def from_network(cls, network, n_objects: int, categorize, effects, actions,
+                     keep_category: bool = False) -> "NetworkModel":
         """Tabulate ``network.query("effect", {"object": o, "action": a})`` for all o, a."""
-        return cls(effect_table(network, n_objects, len(actions)), categorize, np.asarray(prototypes, float),
-                   tuple(actions))
+        return cls(effect_table(network, n_objects, len(actions)), categorize, effects, tuple(actions), keep_category)
 
-    def effect_proba(self, states: np.ndarray) -> np.ndarray:
-        return self.table[np.asarray(self.categorize(np.asarray(states, dtype=float)), dtype=int)]
+    def given(self, start: np.ndarray) -> "NetworkModel":
+        return replace(self, categorize=_category_of(self.categorize, start)) if self.keep_category else self
+
+    def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        states = np.asarray(states, dtype=float)
+        categories = np.asarray(self.categorize(states), dtype=int)
+        return self.table[categories], states[:, None, None, :] + _lookup(self.effects, categories)
 
 
 @dataclass
 class DeterministicModel:
-    """A single predicted effect category per (state, action), as the SVM of [29] gives."""
+    """A single predicted effect category per (state, action), as the SVM of [29] gives;
+    ``categorize`` is needed only when ``effects`` are per object category."""
 
     predict: Callable[[np.ndarray, np.ndarray], np.ndarray]  # (states (n, F), action index (n,)) -> (n,)
-    prototypes: np.ndarray
+    effects: np.ndarray
     actions: tuple[str, ...]
+    categorize: Callable[[np.ndarray], np.ndarray] | None = None
+    keep_category: bool = False  # predicted states keep the start state's category (for ``effects``)
 
-    def effect_proba(self, states: np.ndarray) -> np.ndarray:
+    def __post_init__(self) -> None:
+        self.effects = _per_branch(self.effects, len(self.actions))
+        if self.effects.shape[0] > 1 and self.categorize is None:
+            raise ValueError("effect vectors per object category need the categorize function")
+
+    def given(self, start: np.ndarray) -> "DeterministicModel":
+        if not self.keep_category or self.categorize is None:
+            return self
+        return replace(self, categorize=_category_of(self.categorize, start))
+
+    def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states = np.asarray(states, dtype=float)
         n, n_actions = len(states), len(self.actions)
         rows = np.repeat(states, n_actions, axis=0)
-        effects = np.asarray(self.predict(rows, np.tile(np.arange(n_actions), n)), dtype=int)
-        proba = np.zeros((n * n_actions, len(self.prototypes)))
-        proba[np.arange(n * n_actions), effects] = 1.0
-        return proba.reshape(n, n_actions, -1)
+        predicted = np.asarray(self.predict(rows, np.tile(np.arange(n_actions), n)), dtype=int)
+        proba = np.zeros((n * n_actions, self.effects.shape[2]))
+        proba[np.arange(n * n_actions), predicted] = 1.0
+        categories = (np.zeros(n, dtype=int) if self.categorize is None
+                      else np.asarray(self.categorize(states), dtype=int))
+        return proba.reshape(n, n_actions, -1), states[:, None, None, :] + _lookup(self.effects, categories)
+
+
+@dataclass
+class InView:
+    """``base``'s predictions kept to what the camera can see.
+
+    Perception sees only what lies in its workspace (``perception.workspace``): a predicted
+    state whose object centre is outside it gets visibility 0 (the data's vanished objects
+    have 0 in every non-shape feature but the shape's). A state whose object is not visible
+    has no branches (probability 0): an episode ends when the object is lost.
+    """
+
+    base: OneStepModel
+    layout: "FeatureLayout"
+    workspace: Mapping  # x_min, x_max, y_min, y_max in the table frame
+    visible_min: float
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        return self.base.actions
+
+    def given(self, start: np.ndarray) -> "InView":
+        return replace(self, base=self.base.given(start))
+
+    def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        states = np.asarray(states, dtype=float)
+        proba, children = self.base.branches(states)
+        vis = self.layout.names.index(VISIBILITY_FEATURE)
+        proba = np.where((states[:, vis] < self.visible_min)[:, None, None], 0.0, proba)
+        ws = self.workspace
+        x, y = self.layout.centre(children, "x"), self.layout.centre(children, "y")
+        outside = (x < ws["x_min"]) | (x > ws["x_max"]) | (y < ws["y_min"]) | (y > ws["y_max"])
+        children = children.copy()
+        children[..., vis] = np.where(outside, 0.0, children[..., vis])
+        return proba, children

@@ -1,7 +1,8 @@
 """Multi-step planning in perceptual space, as in [29], with the network pruning the tree.
 
 A node is a predicted state; its children are the (action, effect category) branches:
-child state = state + prototype effect of the category, branch probability p(e | o, a).
+child state = the model's predicted next state (``aff.plan.model``), branch probability
+p(e | o, a).
 A plan is one branch sequence ending in the goal region; its probability is the product
 of its branch probabilities. Best-first search on cost -log p pops nodes in order of
 decreasing path probability, so the first goal node popped is the most probable plan
@@ -16,6 +17,7 @@ import heapq
 import itertools
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -54,10 +56,7 @@ def _branch_cost(p: float) -> float:
     return math.inf if p <= 0.0 else float(-np.log(p))
 
 
-def _plan(model: OneStepModel, seq: tuple, start: np.ndarray, cost: float, expanded: int) -> Plan:
-    states = [np.asarray(start, dtype=float)]
-    for _, e in seq:
-        states.append(states[-1] + model.prototypes[e])
+def _plan(model: OneStepModel, seq: tuple, states: tuple, cost: float, expanded: int) -> Plan:
     return Plan(tuple(model.actions[a] for a, _ in seq), tuple(int(e) for _, e in seq),
                 np.stack(states), math.exp(-cost), expanded)
 
@@ -70,8 +69,9 @@ def best_first(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.nd
     """
     _check(depth, threshold)
     start = np.asarray(start, dtype=float)
+    model = model.given(start)
     tie = itertools.count()
-    heap = [(0.0, 0, (), next(tie), start)]
+    heap = [(0.0, 0, (), next(tie), (start,))]  # (cost, depth, branches, tie, predicted states)
     expanded = 0
     while heap:
         # Nodes of equal cost and depth are popped together (their children all sort after
@@ -80,19 +80,19 @@ def best_first(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.nd
         batch = [heapq.heappop(heap)]
         while heap and heap[0][:2] == batch[0][:2]:
             batch.append(heapq.heappop(heap))
-        for cost, d, seq, _, state in batch:
-            if goal.reached(origin, state):
-                return _plan(model, seq, start, cost, expanded)
+        for cost, d, seq, _, path in batch:
+            if goal.reached(origin, path[-1]):
+                return _plan(model, seq, path, cost, expanded)
         if batch[0][1] == depth:
             continue
         expanded += len(batch)
-        probas = model.effect_proba(np.stack([node[4] for node in batch]))
-        for (cost, d, seq, _, state), proba in zip(batch, probas):
+        probas, children = model.branches(np.stack([node[4][-1] for node in batch]))
+        for (cost, d, seq, _, path), proba, child in zip(batch, probas, children):
             for a, e in zip(*np.nonzero(proba > threshold)):
                 child_cost = cost + _branch_cost(float(proba[a, e]))
                 if math.isfinite(child_cost):
                     heapq.heappush(heap, (child_cost, d + 1, seq + ((int(a), int(e)),), next(tie),
-                                          state + model.prototypes[e]))
+                                          (*path, child[a, e])))
     raise NoPlanFound(goal, depth, expanded, threshold)
 
 
@@ -102,12 +102,12 @@ def exhaustive(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.nd
     Level by level, so that the model sees each level as one batch.
     """
     _check(depth, 0.0)
+    model = model.given(np.asarray(start, dtype=float))
     states = np.asarray(start, dtype=float)[None, :]
     costs = np.zeros(1)
     seqs: list[tuple] = [()]
     best = None  # (cost, depth, seq)
     expanded = 0
-    n_actions, n_effects = len(model.actions), len(model.prototypes)
     for d in range(depth + 1):
         reached = np.asarray(goal.reached(origin, states), dtype=bool)
         for i in np.flatnonzero(reached & np.isfinite(costs)):
@@ -117,17 +117,19 @@ def exhaustive(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.nd
         if d == depth or open_.size == 0:
             break
         expanded += open_.size
-        proba = model.effect_proba(states[open_])  # (n, A, E)
+        proba, children = model.branches(states[open_])  # (n, A, E), (n, A, E, F)
+        n_actions, n_effects = proba.shape[1:]
         with np.errstate(divide="ignore"):
             branch = -np.log(proba)
         costs = (costs[open_, None, None] + branch).reshape(-1)
-        children = states[open_, None, None, :] + model.prototypes[None, None, :, :]  # (n, 1, E, F)
-        states = np.broadcast_to(children, (open_.size, n_actions, n_effects, states.shape[1])).reshape(
-            -1, states.shape[1])
         seqs = [seqs[i] + ((a, e),) for i in open_ for a in range(n_actions) for e in range(n_effects)]
+        states = children.reshape(-1, states.shape[1])
     if best is None:
         raise NoPlanFound(goal, depth, expanded, None)
-    return _plan(model, best[2], start, best[0], expanded)
+    path = [np.asarray(start, dtype=float)]  # the best plan's predicted states, again
+    for a, e in best[2]:
+        path.append(model.branches(path[-1][None, :])[1][0, a, e])
+    return _plan(model, best[2], tuple(path), best[0], expanded)
 
 
 def success_probability(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.ndarray,
@@ -136,6 +138,7 @@ def success_probability(model: OneStepModel, goal: Goal, origin: np.ndarray, sta
 
     Sums over every effect branch; execution stops as soon as the goal is reached.
     """
+    model = model.given(np.asarray(start, dtype=float))
     index = {a: i for i, a in enumerate(model.actions)}
     unknown = [a for a in actions if a not in index]
     if unknown:
@@ -146,8 +149,90 @@ def success_probability(model: OneStepModel, goal: Goal, origin: np.ndarray, sta
             return 1.0
         if step == len(actions):
             return 0.0
-        proba = model.effect_proba(state[None, :])[0, index[actions[step]]]
-        return sum(float(p) * rec(state + model.prototypes[e], step + 1)
-                   for e, p in enumerate(proba) if p > 0.0)
+        probas, children = model.branches(state[None, :])
+        a = index[actions[step]]
+        return sum(float(p) * rec(children[0, a, e], step + 1)
+                   for e, p in enumerate(probas[0, a]) if p > 0.0)
 
     return rec(np.asarray(start, dtype=float), 0)
+
+
+@dataclass(frozen=True)
+class SequencePlan:
+    """The action sequence most likely to reach the goal, over every effect branch."""
+
+    actions: tuple[str, ...]
+    probability: float  # its open-loop success probability (success_probability)
+    expanded: int  # nodes expanded
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+
+def most_likely_to_succeed(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.ndarray,
+                           depth: int) -> SequencePlan:
+    """The action sequence of at most ``depth`` actions with the highest probability of reaching
+    the goal when executed open-loop (``success_probability``, summed over all effect branches,
+    stopping at the goal), where :func:`best_first` follows the single most probable branch.
+
+    Level by level over the whole tree: the probability mass that reaches the goal at level d
+    is credited to the action prefix of length d; a sequence's success is the sum over its
+    prefixes. Ties go to shorter sequences, then to earlier actions. Raises
+    :class:`NoPlanFound` when no sequence can reach the goal.
+    """
+    _check(depth, 0.0)
+    start = np.asarray(start, dtype=float)
+    model = model.given(start)
+    n_actions = len(model.actions)
+    if goal.reached(origin, start):
+        return SequencePlan((), 1.0, 0)
+    states, mass, prefix = start[None, :], np.ones(1), np.zeros(1, dtype=np.int64)  # prefix: base-A code
+    credit: dict[tuple[int, ...], float] = {}  # action prefix -> mass reaching the goal at its last step
+    expanded = 0
+    for d in range(1, depth + 1):
+        expanded += len(states)
+        proba, children = model.branches(states)  # (n, A, E), (n, A, E, F)
+        n, _, n_effects = proba.shape
+        mass = (mass[:, None, None] * proba).reshape(-1)
+        prefix = (prefix[:, None, None] * n_actions + np.arange(n_actions)[None, :, None]).repeat(n_effects, 2)
+        prefix, states = prefix.reshape(-1), children.reshape(-1, states.shape[1])
+        alive = mass > 0.0
+        mass, prefix, states = mass[alive], prefix[alive], states[alive]
+        reached = np.asarray(goal.reached(origin, states), dtype=bool)
+        codes, inverse = np.unique(prefix[reached], return_inverse=True)
+        for code, m in zip(codes, np.bincount(inverse, weights=mass[reached])):
+            credit[_decode(int(code), d, n_actions)] = float(m)
+        mass, prefix, states = mass[~reached], prefix[~reached], states[~reached]
+        if not len(states):
+            break
+    if not credit:
+        raise NoPlanFound(goal, depth, expanded, None)
+    best, best_key = None, None
+    for seq in itertools.chain.from_iterable(itertools.product(range(n_actions), repeat=d)
+                                             for d in range(1, depth + 1)):
+        p = sum(credit.get(seq[:k], 0.0) for k in range(1, len(seq) + 1))
+        key = (-p, len(seq), seq)
+        if p > 0.0 and (best_key is None or key < best_key):
+            best, best_key = seq, key
+    return SequencePlan(tuple(model.actions[a] for a in best), -best_key[0], expanded)
+
+
+def _decode(code: int, length: int, n_actions: int) -> tuple[int, ...]:
+    digits = []
+    for _ in range(length):
+        code, a = divmod(code, n_actions)
+        digits.append(a)
+    return tuple(reversed(digits))
+
+
+# model, goal, origin, start, depth -> a plan (``actions``, ``probability``); raises NoPlanFound
+Search = Callable[[OneStepModel, Goal, np.ndarray, np.ndarray, int], "Plan | SequencePlan"]
+
+
+def planner(model: str, threshold: float) -> Search:
+    """How a policy plans with one-step model ``model`` (``plan.models``): the paper's model with
+    [29]'s most probable branch sequence, pruned at ``threshold``; ``conditioned`` with the
+    action sequence most likely to succeed over every branch."""
+    if model == "paper":
+        return lambda m, goal, origin, start, depth: best_first(m, goal, origin, start, depth, threshold)
+    return most_likely_to_succeed

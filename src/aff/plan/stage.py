@@ -2,11 +2,12 @@
 
 Writes to ``results/<exp>/planning/`` (``aff.paths.ExperimentPaths.planning_dir``):
 
-- ``search.csv``: per goal and model/threshold, over test-split start states (predicted
-  only, no simulation): how often a plan is found, nodes expanded against the exhaustive
+- ``search.csv``: per goal and search/threshold with the first of ``plan.models``, over
+  test-split start states (predicted only, no simulation): how often a plan is found, nodes expanded against the exhaustive
   search of the same depth, plan length, and the plan's predicted success probability.
-- ``episodes.csv``: one row per closed-loop episode and policy.
-- ``closed_loop.csv``: success rate per goal and policy.
+- ``episodes.csv``: one row per closed-loop episode and policy, with the oracle stage's
+  fixed-policy and oracle rows (``oracle.csv``) on the same scenes.
+- ``closed_loop.csv``: success rate per goal, object type and policy, against the oracle's.
 - ``planning.md``: both summaries as a report section.
 """
 
@@ -21,20 +22,16 @@ from tqdm import tqdm
 from aff.data.atomic import write_text
 from aff.data.features import VISIBILITY_FEATURE
 from aff.paths import ExperimentPaths
-from aff.plan.closed_loop import POLICIES, perceiver, run_episode
+from aff.plan.closed_loop import PLANNERS, episode_row, perceiver, policy_name, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import LearnedModels, load_learned
 from aff.plan.report import closed_loop_summary, log_to_mlflow, markdown
-from aff.plan.search import NoPlanFound, best_first, exhaustive, success_probability
-
-# Second entropy word of the closed-loop scene seeds, SeedSequence([seed, PLAN_STREAM,
-# goal, episode]): the simulator's shards use [seed, shard] and [seed, shard, index]
-# with shard < sim.n_shards, so planning scenes never repeat a training scene.
-PLAN_STREAM = 0x706C616E  # "plan"
+from aff.plan.scenes import PLAN_STREAM, episode_scenes
+from aff.plan.search import NoPlanFound, best_first, exhaustive, planner, success_probability
 
 
 def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_states: int, seed: int) -> pd.DataFrame:
-    """Plans from test-split start states, for each goal, model and pruning threshold."""
+    """Plans from test-split start states, for each goal and pruning threshold."""
     df = models.features
     test = df[df["split"] == "test"]
     pool = test if len(test) else df
@@ -82,8 +79,9 @@ def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_st
     return summary
 
 
-def closed_loop(models: LearnedModels, goals, cfg) -> pd.DataFrame:
-    """``cfg.plan.episodes`` fresh scenes per goal, each run by every policy."""
+def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
+    """``cfg.plan.episodes`` fresh scenes per goal (``aff.plan.scenes``), each run by the
+    planners with every one-step model, then the random policy."""
     from aff.perception.object_features import ObjectFeaturizer
     from aff.perception.params import PerceptionParams
     from aff.sim.world import Scene
@@ -91,47 +89,54 @@ def closed_loop(models: LearnedModels, goals, cfg) -> pd.DataFrame:
     plan, sim = cfg.plan, cfg.sim
     scene = Scene(sim)
     featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
-    actions = models.network_model.actions
-    policy_models = {"network": models.network_model, "svm": models.svm_model, "random": None}
+    actions = next(iter(models.values())).network_model.actions
+    # (policy, its one-step model, the network model that scores its first plan)
+    policies = [(policy_name(kind, name), getattr(m, f"{kind}_model"), m.network_model, planner(name, plan.threshold))
+                for name, m in models.items() for kind in PLANNERS] + [("random", None, None, None)]
     rows = []
     try:
-        total = len(goals) * plan.episodes * len(POLICIES)
-        with tqdm(total=total, desc="closed loop", file=sys.stderr) as progress:
-            for g, goal in enumerate(goals):
-                for episode in range(plan.episodes):
-                    entropy = [int(cfg.seed), PLAN_STREAM, g, episode]
-                    object_type = list(sim.objects)[
-                        int(np.random.default_rng(np.random.SeedSequence(entropy)).integers(len(sim.objects)))]
-                    for policy in POLICIES:
-                        # same scene, noise and placement for every policy
-                        scene_rng = np.random.default_rng(np.random.SeedSequence([*entropy, 1]))
-                        action_rng = np.random.default_rng(np.random.SeedSequence([*entropy, 2]))
-                        scene.reset(object_type, scene_rng)
-                        start_pose = scene.object_pose()
-                        result = run_episode(scene, perceiver(scene, featurize, scene_rng), goal, policy, policy_models[policy],
-                                             models.network_model, plan.depth, plan.threshold, plan.replan,
-                                             actions, action_rng)
-                        rows.append(dict(goal=str(goal), episode=episode, object_type=object_type, policy=policy,
-                                         success=result.success, outcome=result.outcome,
-                                         pose_success=goal.reached_by_pose(start_pose, result.final_pose),
-                                         steps=len(result.actions), actions=" ".join(result.actions),
-                                         replans=result.replans, plan_probability=result.plan_probability,
-                                         predicted_success=result.predicted_success,
-                                         start_pose=list(start_pose), final_pose=list(result.final_pose)))
-                        progress.update()
+        scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, sim.objects)
+        with tqdm(total=len(scenes) * len(policies), desc="closed loop", file=sys.stderr) as progress:
+            for spec in scenes:
+                goal = goals[spec.goal_index]
+                for policy, model, judge, search in policies:
+                    noise = spec.scene_rng()  # the same scene, placement and noise for every policy
+                    scene.reset(spec.object_type, noise)
+                    start_pose = scene.object_pose()
+                    result = run_episode(scene, perceiver(scene, featurize, noise), goal, policy, model, judge,
+                                         plan.depth, search, plan.replan, actions, spec.action_rng())
+                    rows.append(episode_row(goal, spec, policy, result, start_pose))
+                    progress.update()
     finally:
         scene.close()
     return pd.DataFrame(rows)
+
+
+def with_oracle(episodes: pd.DataFrame, oracle_csv) -> pd.DataFrame:
+    """The closed loop's episodes and the oracle stage's fixed-policy and oracle rows on the same scenes."""
+    oracle = pd.read_csv(oracle_csv).fillna({"actions": ""})  # no action: written as an empty field
+    scenes = ["goal", "episode", "object_type"]
+    ours = set(episodes[scenes].itertuples(index=False, name=None))
+    theirs = set(oracle[scenes].itertuples(index=False, name=None))
+    if ours != theirs:
+        raise ValueError(f"{oracle_csv}: its scenes differ from the closed loop's ({len(theirs - ours)} extra, "
+                         f"{len(ours - theirs)} missing); expected the oracle stage of the same plan config")
+    return pd.concat([episodes, oracle.drop(columns="simulated")], ignore_index=True)
 
 
 def run_planning(cfg, exp: ExperimentPaths) -> None:
     """The whole stage for the validated config ``cfg``; outputs in ``exp.planning_dir``, then
     MLflow (when ``tracking.enabled``)."""
     plan = cfg.plan
-    models = load_learned(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
-    goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models.layout, plan.visible_min)
-    search = search_statistics(models, goals, plan.depth, list(plan.thresholds), plan.search_states, int(cfg.seed))
-    episodes = closed_loop(models, goals, cfg)
+    models = {name: load_learned(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs, name,
+                                 plan.min_branch_count, cfg.perception.workspace, plan.visible_min)
+              for name in plan.models}
+    goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, next(iter(models.values())).layout,
+                       plan.visible_min)
+    # the paper's claim about pruning, with the first model (the paper's by default)
+    search = search_statistics(models[plan.models[0]], goals, plan.depth, list(plan.thresholds), plan.search_states,
+                               int(cfg.seed))
+    episodes = with_oracle(closed_loop(models, goals, cfg), exp.oracle)
     summary = closed_loop_summary(episodes)
     for table, path in zip((search, episodes, summary), exp.planning_files, strict=True):
         write_text(table.to_csv(index=False), path)

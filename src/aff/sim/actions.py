@@ -11,6 +11,10 @@ Lift: the hand starts open at the object's back-right diagonal (towards the robo
 to its right), ``approach_gap`` from its bounding box, advances to the object's centre, closes the fingers and lifts vertically
 by ``lift_height``; it keeps holding while the result is sensed. An object wider than
 the open fingers (8 cm) is pushed over instead of grasped.
+
+Release (before any action that follows a successful lift): the hand goes straight down
+by ``lift_height``, putting the object back on the table, opens, and the arm retracts.
+Without it the next action's joint reset would drop the object from the hand's height.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ PUSH_DIRECTIONS = {
 }
 # from the back-right corner towards the centre: +x (away from the robot) and +y
 _LIFT_DIRECTION = np.array([1.0, 1.0]) / math.sqrt(2.0)
+_LIFT_YAW = math.atan2(_LIFT_DIRECTION[1], _LIFT_DIRECTION[0])
 
 
 def perform(scene: "Scene", action: str) -> None:
@@ -68,11 +73,24 @@ def _lift(scene: "Scene") -> None:
     half_extent = float(np.abs(_LIFT_DIRECTION) @ ((hi - lo)[:2] / 2))
     # low on the object, but not so low that the palm hits the top of a tall one
     height = max(min(centre[2], p["grasp_height_max"]), hi[2] - p["grasp_depth"])
-    yaw = math.atan2(_LIFT_DIRECTION[1], _LIFT_DIRECTION[0])
+    yaw = _LIFT_YAW
     start = np.r_[centre[:2] - _LIFT_DIRECTION * (half_extent + p["approach_gap"]), height]
     grasp = np.r_[centre[:2], height]
     robot = scene.robot
     robot.set_hand_pose(start, yaw, finger=FINGER_OPEN)
     robot.move_hand(grasp, yaw, p["hand_speed"])
-    robot.close_fingers(p["grasp_close_time"])
+    robot.drive_fingers(0.0, p["grasp_close_time"])
     robot.move_hand(grasp + np.array([0.0, 0.0, p["lift_height"]]), yaw, p["hand_speed"])
+    scene.holding = robot.holds(scene.object)
+
+
+def release(scene: "Scene") -> None:
+    """Put the held object back down where it was lifted from, let go, retract the arm."""
+    p = scene.params
+    robot = scene.robot
+    yaw = _LIFT_YAW
+    robot.move_hand(robot.hand_position() - np.array([0.0, 0.0, p["lift_height"]]), yaw, p["hand_speed"])
+    robot.drive_fingers(FINGER_OPEN, p["grasp_close_time"])
+    scene.holding = False
+    scene.retract_arm()
+    scene.settle()

@@ -83,6 +83,10 @@ class Panda:
                 self.bc.resetJointState(self.body, j, qj, 0.0)
         self._command(q)
 
+    def holds(self, body: int) -> bool:
+        """Whether both fingers touch ``body`` (a grasp, not a push with the side of the hand)."""
+        return all(self.bc.getContactPoints(self.body, body, linkIndexA=f) for f in FINGER_JOINTS)
+
     def hand_position(self) -> np.ndarray:
         return np.asarray(self.bc.getLinkState(self.body, HAND_LINK, computeForwardKinematics=1)[4])
 
@@ -99,9 +103,9 @@ class Panda:
             for _ in range(self.steps_per_control):
                 self._step()
 
-    def close_fingers(self, duration: float) -> None:
-        """Drive the fingers shut with ``finger_force`` for ``duration`` s (arm holding)."""
-        self.finger_target = 0.0
+    def drive_fingers(self, target: float, duration: float) -> None:
+        """Drive each finger towards ``target`` (m; 0 shut) with ``finger_force`` for ``duration`` s (arm holding)."""
+        self.finger_target = target
         self._command_fingers()
         for _ in range(max(1, round(duration / self.dt))):
             self._step()

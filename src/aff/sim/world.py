@@ -7,14 +7,23 @@ at most one object. The shard loop and closed-loop planning use the same API::
     scene.execute("push_left")         # through the joints, then settle
     after = scene.sense(rng)
     scene.object_pose()                # (x, y, z, qx, qy, qz, qw), table frame
+    snap = scene.snapshot()            # the whole world; scene.restore(snap) continues from
+                                       # it exactly as if nothing had happened since
+
 
 The world frame is the table frame (origin on the table top, x away from the robot,
 y left, z up). URDFs are loaded once per Scene; each interaction removes the previous
 object and spawns the next, so a sequence of interactions is a pure function of the
 sequence of (object, rng) it is given.
+
+Several actions on one object (planning): after ``lift`` the hand keeps holding the object
+while it is sensed; the next action first puts it back down under motor control
+(``aff.sim.actions.release``), so that no re-posing of the arm drops or knocks it.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import pybullet
@@ -26,6 +35,16 @@ from aff.sim import actions as _actions
 from aff.sim.camera import RangeCamera, camera_model
 from aff.sim.objects import SPECS, ObjectSpec, Placement, create_body, resting_pose, sample_placement
 from aff.sim.robot import Panda
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A saved world (PyBullet's in-memory state) and what the Python side keeps beside it."""
+
+    state_id: int
+    finger_target: float
+    arm_visible: bool
+    holding: bool
 
 
 class Scene:
@@ -53,6 +72,7 @@ class Scene:
         self.camera = RangeCamera(bc, camera_model(cam), cam["near"], cam["far"])
         self.object: int | None = None
         self.spec: ObjectSpec | None = None
+        self.holding = False  # the hand holds the object up since the last lift
 
     # ---- the API ---------------------------------------------------------------------
     def reset(self, object_type: str, rng: np.random.Generator) -> Placement:
@@ -61,6 +81,7 @@ class Scene:
             raise ValueError(f"unknown object type {object_type!r}; expected one of {list(SPECS)}")
         if self.object is not None:
             self.bc.removeBody(self.object)
+        self.holding = False
         self.retract_arm()
         ws = self._workspace
         spec = SPECS[object_type]
@@ -80,8 +101,29 @@ class Scene:
     def execute(self, action: str) -> None:
         """Perform ``action`` on the object through the arm's joints and let the scene settle."""
         self._require_object()
+        if self.holding:
+            _actions.release(self)
         _actions.perform(self, action)
         self.settle()
+
+    def snapshot(self) -> Snapshot:
+        """Save the world, to try several continuations from it (``restore``)."""
+        return Snapshot(self.bc.saveState(), self.robot.finger_target, self.robot.visible, self.holding)
+
+    def restore(self, snap: Snapshot) -> None:
+        """Put the world back as it was at ``snap`` (the same object must still be loaded).
+
+        Continuing from a restored world is bit-identical to continuing from the original
+        (tests/test_sim_physics.py), as PyBullet restores the contact cache too.
+        """
+        self.bc.restoreState(snap.state_id)
+        self.robot.finger_target = snap.finger_target
+        self.robot.set_visible(snap.arm_visible)
+        self.holding = snap.holding
+
+    def forget(self, snap: Snapshot) -> None:
+        """Free a snapshot's memory in PyBullet."""
+        self.bc.removeState(snap.state_id)
 
     def object_pose(self) -> tuple[float, ...]:
         self._require_object()

@@ -28,6 +28,7 @@ import pandas as pd
 
 from aff.data.atomic import write_figure, write_text
 from aff.markdown import table as markdown_table
+from aff.plan.scenes import ALL_OBJECTS
 
 CSV_NAME, MARKDOWN_NAME, FIGURE_NAME = "comparison.csv", "comparison.md", "comparison.png"
 CLOSED_LOOP_COLUMNS = ("goal", "policy", "episodes", "success_rate")
@@ -183,6 +184,8 @@ def _read_closed_loop(run: StudyRun, problems: list[str]) -> dict[Metric, tuple[
     if missing:
         problems.append(f"{_where(run)}: {path} lacks columns {missing}; expected {list(CLOSED_LOOP_COLUMNS)}")
         return {}
+    if "object_type" in df.columns:  # the rows over all object types; the others break them down
+        df = df[df["object_type"] == ALL_OBJECTS]
     twice = df[df.duplicated(["goal", "policy"], keep=False)][["goal", "policy"]].drop_duplicates()
     if len(twice):
         problems.append(f"{_where(run)}: {path} has (goal, policy) rows more than once: "

@@ -1,0 +1,82 @@
+"""Which one-step model plans best: each improvement of ``plan.model=conditioned`` on its own,
+in the closed loop at the experiment's scale, against the oracle stage's bounds.
+
+    python benchmarks/bench_plan_models.py experiment=paper [plan.episodes=50 ...]
+
+Needs the learning outputs of the experiment and its ``planning/oracle.csv`` (``snakemake
+results/<exp>/planning/oracle.csv``). Runs the network and SVM policies on the closed loop's
+scenes with, cumulatively:
+
+- ``paper``: the category's mean effect, re-categorised, most probable branch sequence ([29]);
+- ``paper, most likely``: the same model, the action sequence most likely to succeed;
+- ``conditioned, most probable``: per (object category, action, effect) mean effects, the
+  category kept along the path, the workspace's edge, most probable branch sequence;
+- ``conditioned``: that model and the sequence most likely to succeed (``plan.models``' own).
+
+Prints the success rate per goal, with the fixed policy and the oracle from ``oracle.csv``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import pandas as pd
+
+from aff.config import compose, validate
+from aff.paths import ExperimentPaths
+from aff.plan.closed_loop import perceiver, run_episode
+from aff.plan.goals import make_goals
+from aff.plan.learned import load_learned
+from aff.plan.scenes import episode_scenes
+from aff.plan.search import best_first, most_likely_to_succeed
+
+
+def main(argv: list[str]) -> None:
+    from aff.perception.object_features import ObjectFeaturizer
+    from aff.perception.params import PerceptionParams
+    from aff.sim.world import Scene
+
+    overrides = [a for a in argv if "=" in a and not a.startswith("experiment=")]
+    experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
+    cfg = validate(compose(experiment, overrides))
+    plan, exp = cfg.plan, ExperimentPaths.from_config(cfg)
+    models = {name: load_learned(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs, name,
+                                 plan.min_branch_count, cfg.perception.workspace, plan.visible_min)
+              for name in ("paper", "conditioned")}
+
+    def most_probable(m, goal, origin, start, depth):
+        return best_first(m, goal, origin, start, depth, plan.threshold)
+
+    variants = {"paper": ("paper", most_probable), "paper, most likely": ("paper", most_likely_to_succeed),
+                "conditioned, most probable": ("conditioned", most_probable),
+                "conditioned": ("conditioned", most_likely_to_succeed)}
+    goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models["paper"].layout, plan.visible_min)
+    scene = Scene(cfg.sim)
+    featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
+    rows, t0 = [], time.perf_counter()
+    try:
+        for spec in episode_scenes(cfg.seed, len(goals), plan.episodes, cfg.sim.objects):
+            goal = goals[spec.goal_index]
+            for variant, (name, search) in variants.items():
+                for kind in ("network", "svm"):
+                    noise = spec.scene_rng()
+                    scene.reset(spec.object_type, noise)
+                    m = models[name]
+                    result = run_episode(scene, perceiver(scene, featurize, noise), goal, kind,
+                                         getattr(m, f"{kind}_model"), m.network_model, plan.depth, search,
+                                         plan.replan, m.network_model.actions, spec.action_rng())
+                    if result.outcome != "unseen":
+                        rows.append(dict(goal=str(goal), policy=f"{kind}: {variant}", success=result.success))
+    finally:
+        scene.close()
+    oracle = pd.read_csv(exp.oracle)
+    oracle = oracle[oracle["outcome"] != "unseen"]
+    table = pd.concat([pd.DataFrame(rows), oracle[["goal", "policy", "success"]]])
+    rates = table.pivot_table(index="policy", columns="goal", values="success", aggfunc="mean", sort=False)
+    print(f"{plan.episodes} scenes per goal, {time.perf_counter() - t0:.0f} s")
+    print(rates.round(2).to_string())
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,45 @@
+"""The closed loop's scenes: which object each episode meets, and the seeds that replay it.
+
+Episode ``e`` of goal ``g`` draws everything from ``SeedSequence([seed, PLAN_STREAM, g, e])``:
+the object type from the sequence itself, the placement and the camera noise from child 1,
+the random policy's actions from child 2. Every policy, the oracle and the fixed policy
+replay the same scene from these seeds, so their success rates are paired comparisons.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+# Second entropy word of the closed-loop scene seeds: the simulator's shards use [seed, shard]
+# and [seed, shard, index] with shard < sim.n_shards, so planning scenes never repeat a training scene.
+PLAN_STREAM = 0x706C616E  # "plan"
+ALL_OBJECTS = "all"  # closed_loop.csv's object_type of the rows over every object type
+
+
+@dataclass(frozen=True)
+class EpisodeScene:
+    goal_index: int
+    episode: int
+    object_type: str
+    entropy: tuple[int, ...]
+
+    def scene_rng(self) -> np.random.Generator:
+        """Placement, then camera noise: a fresh generator replays the scene from the start."""
+        return np.random.default_rng(np.random.SeedSequence([*self.entropy, 1]))
+
+    def action_rng(self) -> np.random.Generator:
+        return np.random.default_rng(np.random.SeedSequence([*self.entropy, 2]))
+
+
+def episode_scenes(seed: int, n_goals: int, episodes: int, object_types) -> list[EpisodeScene]:
+    """``episodes`` scenes per goal, goal by goal."""
+    object_types = list(object_types)
+    scenes = []
+    for g in range(n_goals):
+        for e in range(episodes):
+            entropy = (int(seed), PLAN_STREAM, g, e)
+            pick = int(np.random.default_rng(np.random.SeedSequence(entropy)).integers(len(object_types)))
+            scenes.append(EpisodeScene(g, e, object_types[pick], entropy))
+    return scenes

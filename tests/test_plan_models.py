@@ -1,0 +1,218 @@
+"""The one-step models (paper, conditioned), the fixed policy and the oracle's summary, on
+hand-built numbers and a synthetic world whose answer is known."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from aff.plan.closed_loop import run_episode
+from aff.plan.goals import Goal
+from aff.plan.model import InView, NetworkModel, conditioned_effects, effect_prototypes
+from aff.plan.oracle import fixed_action
+from aff.plan.report import UpperBoundViolated, closed_loop_summary
+from aff.plan.search import best_first, planner
+from test_plan_core import ACTIONS, LAYOUT, categorize, shift, state
+
+WORKSPACE = {"x_min": -0.3, "x_max": 0.3, "y_min": -0.4, "y_max": 0.4}
+BOX, BALL = 1, 0  # categorize(): polar_00 = 1 is a box
+
+
+def test_conditioned_effects_are_cell_means_with_fallbacks_by_hand():
+    # 1-d effects; (object, action, effect) cells: (0,0,0) x3, (1,0,0) x1, (1,1,0) x1
+    effects = np.array([[1.0], [2.0], [3.0], [10.0], [20.0]])
+    labels = np.zeros(5, dtype=int)
+    objects = np.array([0, 0, 0, 1, 1])
+    actions = np.array([0, 0, 0, 0, 1])
+    table = conditioned_effects(effects, labels, objects, actions, 2, 2, 1, min_count=2)
+    assert table.shape == (2, 2, 1, 1)
+    assert table[0, 0, 0, 0] == pytest.approx(2.0)   # its own mean: 3 interactions
+    assert table[1, 0, 0, 0] == pytest.approx(4.0)   # 1 of its own: (action 0, effect 0) over objects, (1+2+3+10)/4
+    assert table[1, 1, 0, 0] == pytest.approx(7.2)   # (action 1, effect 0) has 1: the effect's mean, 36/5
+    assert table[0, 1, 0, 0] == pytest.approx(7.2)   # nothing at all: the effect's mean
+    every = conditioned_effects(effects, labels, objects, actions, 2, 2, 1, min_count=1)
+    assert every[1, 0, 0, 0] == 10.0 and every[1, 1, 0, 0] == 20.0
+    with pytest.raises(ValueError, match=r"object labels span \[0, 1\]; expected \[0, 1\)"):
+        conditioned_effects(effects, labels, objects, actions, 1, 2, 1, min_count=1)
+
+
+def _network(effects, keep_category=False):
+    table = np.full((2, len(ACTIONS), 2), 0.5)
+    return NetworkModel(table, categorize, effects, ACTIONS, keep_category)
+
+
+def test_in_view_hides_objects_predicted_off_the_workspace_and_ends_their_branches():
+    effects = np.stack([shift(dy=0.3), shift()])  # 0: 30 cm to the left, 1: nothing
+    model = InView(_network(effects), LAYOUT, WORKSPACE, visible_min=0.5)
+    states = np.stack([state(x=0.0, y=0.0), state(x=0.0, y=0.2), state(x=0.0, y=0.0, visible=0.0)])
+    proba, children = model.branches(states)
+    vis = LAYOUT.names.index("visibility")
+    assert children[0, 0, 0, vis] == 1.0 and children[1, 0, 0, vis] == 0.0  # y 0.3 stays, 0.5 leaves
+    assert (children[:2, :, 1, vis] == 1.0).all()
+    assert (proba[2] == 0).all() and (proba[:2] == 0.5).all()  # a lost object has no next state
+    # so a push to the left that goes over the edge is a plan for "gone", not for "left"
+    start = states[1]
+    assert best_first(model, Goal("gone", 0.0, LAYOUT), start, start, 1, 0.1).actions == ("push_left",)
+
+
+def test_keep_category_freezes_the_start_states_category():
+    # effect 0 turns a box (polar_00 = 1) into what the categoriser calls a ball
+    effects = np.stack([shift() - state(kind=1.0) + state(kind=0.0), shift()])
+    box = state(kind=1.0)
+    for keep, expected in ((False, BALL), (True, BOX)):
+        model = _network(effects, keep_category=keep).given(box)
+        child = model.branches(box[None])[1][0, 0, 0]
+        assert int(model.categorize(child[None])[0]) == expected
+
+
+# --------------------------------------------------------------- a synthetic world
+
+class World:
+    """Boxes slide 10 cm per push and lift 6 cm; balls roll 35 cm and cannot be lifted. An
+    object whose centre leaves the workspace falls off: visibility and position become 0.
+    Effect categories: 0-2 moved by push_left / push_right / push_forward, 3 lifted, 4 gone,
+    5 nothing."""
+
+    STEP = {BOX: 0.10, BALL: 0.35}
+    DIRECTION = {"push_left": (0.0, 1.0), "push_right": (0.0, -1.0), "push_forward": (1.0, 0.0)}
+
+    def __init__(self, start):
+        self.state = np.array(start, dtype=float)
+
+    def effect(self, action):
+        kind = int(categorize(self.state[None])[0])
+        if action == "lift":
+            return (3, shift(dz=0.06)) if kind == BOX else (5, shift())
+        dx, dy = (self.STEP[kind] * d for d in self.DIRECTION[action])
+        x, y = LAYOUT.centre(self.state, "x") + dx, LAYOUT.centre(self.state, "y") + dy
+        if not (WORKSPACE["x_min"] <= x <= WORKSPACE["x_max"] and WORKSPACE["y_min"] <= y <= WORKSPACE["y_max"]):
+            gone = -self.state.copy()
+            gone[LAYOUT.names.index("polar_00")] = 0.0  # the shape features stay as they were
+            return 4, gone
+        return ACTIONS.index(action), shift(dx=dx, dy=dy)
+
+    # the Scene API that run_episode uses
+    def execute(self, action):
+        self.state = self.state + self.effect(action)[1]
+
+    def object_pose(self):
+        return (LAYOUT.centre(self.state, "x"), LAYOUT.centre(self.state, "y"), 0.0, 0.0, 0.0, 0.0, 1.0)
+
+
+def _starts(rng, n):
+    return [state(x=float(rng.uniform(-0.28, 0.28)), y=float(rng.uniform(-0.38, 0.38)), kind=float(k))
+            for k in (BOX, BALL) for _ in range(n)]
+
+
+def _models():
+    """The network p(e | o, a) counted from interactions with the world, with each one-step model."""
+    rows = []
+    for start in _starts(np.random.default_rng(0), 300):
+        for a in ACTIONS:
+            label, effect = World(start).effect(a)
+            rows.append((int(categorize(start[None])[0]), ACTIONS.index(a), label, effect))
+    objects, actions, labels = (np.array([r[i] for r in rows]) for i in range(3))
+    effects = np.stack([r[3] for r in rows])
+    counts = np.zeros((2, len(ACTIONS), 6))
+    np.add.at(counts, (objects, actions, labels), 1)
+    table = counts / counts.sum(axis=2, keepdims=True)
+    paper = NetworkModel(table, categorize, effect_prototypes(effects, labels, 6), ACTIONS)
+    conditioned = InView(NetworkModel(table, categorize, conditioned_effects(effects, labels, objects, actions, 2,
+                                                                             len(ACTIONS), 6, min_count=5),
+                                      ACTIONS, keep_category=True), LAYOUT, WORKSPACE, visible_min=0.5)
+    return {"paper": paper, "conditioned": conditioned}
+
+
+def test_the_conditioned_model_is_never_worse_than_the_papers_in_a_known_world():
+    goals = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
+             Goal("lifted", 0.05, LAYOUT), Goal("gone", 0.0, LAYOUT)]
+    starts = _starts(np.random.default_rng(1), 40)
+    success = {}
+    for name, model in _models().items():
+        for goal in goals:
+            wins = 0
+            for start in starts:
+                world = World(start)
+                result = run_episode(world, lambda w=world: w.state.copy(), goal, f"network/{name}", model, model,
+                                     depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS)
+                wins += result.success
+            success[name, goal.kind] = wins / len(starts)
+    for goal in goals:
+        assert success["conditioned", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
+    # where the paper's mean effect misleads: a box needs three pushes to fall off, and
+    # only the conditioned model knows a box's push is 10 cm and where the table ends
+    assert success["conditioned", "gone"] > success["paper", "gone"] + 0.1, success
+
+
+# --------------------------------------------------------------- fixed policy, oracle summary
+
+def test_fixed_policy_pushes_towards_the_nearest_edge_for_gone():
+    table = {"x_min": -0.65, "x_max": 0.30, "y_min": -0.40, "y_max": 0.40}
+    gone = Goal("gone", 0.0, LAYOUT)
+    assert fixed_action(gone, state(x=0.0, y=0.35), table) == "push_left"
+    assert fixed_action(gone, state(x=0.0, y=-0.3), table) == "push_right"
+    assert fixed_action(gone, state(x=0.25, y=0.0), table) == "push_forward"
+    assert fixed_action(Goal("lifted", 0.05, LAYOUT), state(), table) == "lift"
+
+
+def _episodes(outcomes):
+    """episodes.csv rows: (policy, episode, object_type, success) on one goal."""
+    return pd.DataFrame([dict(goal="left 0.15 m", episode=e, object_type=t, policy=p, success=s,
+                              outcome="reached" if s else "not_reached", pose_success=s, steps=1, actions="push_left",
+                              predicted_success=np.nan) for p, e, t, s in outcomes])
+
+
+def test_share_of_achievable_is_one_for_the_oracle_and_counts_by_object_type():
+    episodes = _episodes([("network/paper", 0, "box", True), ("network/paper", 1, "box", False),
+                          ("network/paper", 2, "ball", False), ("oracle", 0, "box", True),
+                          ("oracle", 1, "box", True), ("oracle", 2, "ball", False)])
+    summary = closed_loop_summary(episodes).set_index(["object_type", "policy"])
+    assert summary.loc[("all", "oracle"), "share_of_achievable"] == 1.0
+    assert summary.loc[("all", "network/paper"), "achievable"] == pytest.approx(2 / 3)
+    assert summary.loc[("all", "network/paper"), "share_of_achievable"] == pytest.approx(0.5)
+    assert summary.loc[("box", "network/paper"), "share_of_achievable"] == pytest.approx(0.5)
+    assert np.isnan(summary.loc[("ball", "oracle"), "share_of_achievable"])  # nothing achievable
+
+
+def test_a_policy_beating_the_oracle_is_refused():
+    episodes = _episodes([("random", 0, "box", True), ("oracle", 0, "box", False)])
+    with pytest.raises(UpperBoundViolated, match="1 episodes reached their goal where the oracle found no sequence"):
+        closed_loop_summary(episodes)
+
+
+# --------------------------------------------------------------- the sequence most likely to succeed
+
+def test_most_likely_to_succeed_sums_branches_where_best_first_follows_one():
+    from aff.plan.search import best_first, most_likely_to_succeed
+
+    # effects 0: 12 cm to the left, 1: 6 cm to the left, 2: nothing; one object category
+    effects = np.stack([shift(dy=0.12), shift(dy=0.06), shift()])
+    table = np.zeros((1, len(ACTIONS), 3))
+    table[0, 0] = [0.5, 0.0, 0.5]  # push_left: the likeliest single branch into the goal
+    table[0, 1] = [0.4, 0.6, 0.0]  # push_right (in this made-up world): twice is sure to get there
+    table[0, 2] = table[0, 3] = [0.0, 0.0, 1.0]
+    model = NetworkModel(table, lambda s: np.zeros(len(s), dtype=int), effects, ACTIONS)
+    s, left = state(), Goal("left", 0.10, LAYOUT)
+    assert best_first(model, left, s, s, 2, 0.0).actions == ("push_left",)  # p 0.5
+    plan = most_likely_to_succeed(model, left, s, s, 2)
+    # push_right twice: 0.4 at once, else 0.6 x (0.4 + 0.6); push_left twice only 0.5 + 0.5 x 0.5
+    assert plan.actions == ("push_right", "push_right") and plan.probability == pytest.approx(1.0)
+    assert most_likely_to_succeed(model, left, s, s, 1).actions == ("push_left",)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_most_likely_to_succeed_is_the_best_of_every_sequence(seed):
+    import itertools
+
+    from aff.plan.search import most_likely_to_succeed, success_probability
+    from test_plan_core import _random_model
+
+    model = _random_model(np.random.default_rng(seed))
+    s = state(y=0.0)
+    for g in (Goal("left", 0.08, LAYOUT), Goal("farther", 0.06, LAYOUT), Goal("gone", 0.0, LAYOUT)):
+        best = max(success_probability(model, g, s, s, seq) for d in (1, 2, 3)
+                   for seq in itertools.product(ACTIONS, repeat=d))
+        if best == 0.0:
+            continue
+        plan = most_likely_to_succeed(model, g, s, s, 3)
+        assert plan.probability == pytest.approx(best)
+        assert success_probability(model, g, s, s, plan.actions) == pytest.approx(plan.probability)
