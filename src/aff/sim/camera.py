@@ -12,6 +12,12 @@ Two ways to get the range along each ray, one per camera model:
 The robot filters itself out of its own range image (as a real robot does with its
 kinematic model): pixels that see the robot are invalid (NaN), like pixels that see
 nothing. Noise is zero-mean Gaussian on the valid ranges, variance in cm^2.
+
+The tiny renderer shades every pixel a surface covers, and the table covers the whole
+image: drawing it was two thirds of a render without the arm. The table never moves, so
+the pinhole camera draws it once (``static_body``) and then only what stands on it; a
+z-buffer keeps the nearer surface per pixel, so the per-pixel minimum of the two depth
+buffers is the depth buffer of the whole scene, bit for bit (tests/test_sim_camera.py).
 """
 
 from __future__ import annotations
@@ -44,7 +50,9 @@ def camera_model(cam_cfg) -> CameraModel:
 class RangeCamera:
     """Senses range images of a PyBullet scene for one fixed CameraModel."""
 
-    def __init__(self, bc, model: CameraModel, near: float, far: float):
+    def __init__(self, bc, model: CameraModel, near: float, far: float, static_body: int | None = None):
+        """``static_body``: a body that never moves nor changes (the table), drawn once, here:
+        it must then be the only visible body."""
         self.bc, self.model, self.near, self.far = bc, model, near, far
         T = model.transform
         self._origin = T[:3, 3]
@@ -55,6 +63,11 @@ class RangeCamera:
             self._view = self._view_matrix()
             fov_v = math.degrees(2 * math.atan((model.height / 2) / model.fy))
             self._proj = bc.computeProjectionMatrixFOV(fov_v, model.width / model.height, near, far)
+        self._static_body = static_body if model.model == "pinhole" else None
+        if self._static_body is not None:
+            self._static_colour = list(bc.getVisualShapeData(static_body)[0][7])
+            self._static_depth, self._static_seg = self._depth_and_segmentation()
+            self._show_static(False)
 
     def sense(self, exclude_bodies: tuple[int, ...] = (), rng: np.random.Generator | None = None) -> np.ndarray:
         """(H, W) float64 range in metres, NaN where nothing (or an excluded body) is seen.
@@ -72,16 +85,30 @@ class RangeCamera:
 
     def render_depth(self, exclude_bodies: tuple[int, ...] = ()) -> np.ndarray:
         """Exact range along each pinhole ray from the tiny renderer's depth buffer."""
-        w, h = self.model.width, self.model.height
-        _, _, _, depth, seg = self.bc.getCameraImage(w, h, self._view, self._proj,
-                                                     renderer=self.bc.ER_TINY_RENDERER)
-        d = np.asarray(depth, dtype=np.float64).reshape(h, w)
-        seg = np.asarray(seg).reshape(h, w)
+        d, seg = self._depth_and_segmentation()
+        if self._static_body is not None:
+            # on a tie the static body wins, as it does drawn first in the same render
+            behind = self._static_depth <= d
+            d, seg = np.where(behind, self._static_depth, d), np.where(behind, self._static_seg, seg)
+        d = d.astype(np.float64)
         z = self.far * self.near / (self.far - (self.far - self.near) * d)
         out = z / self._rays_camera[..., 2]
         invalid = (d >= 1.0) | (seg < 0) | np.isin(seg, exclude_bodies)
         out[invalid] = np.nan
         return out
+
+    def _show_static(self, shown: bool) -> None:
+        """Draw the static body in renders or not (the tiny renderer skips zero alpha)."""
+        if self._static_body is not None:
+            rgba = self._static_colour[:3] + [self._static_colour[3] if shown else 0.0]
+            self.bc.changeVisualShape(self._static_body, -1, rgbaColor=rgba)
+
+    def _depth_and_segmentation(self) -> tuple[np.ndarray, np.ndarray]:
+        """The tiny renderer's (H, W) float32 depth buffer and segmentation of the visible bodies."""
+        w, h = self.model.width, self.model.height
+        _, _, _, depth, seg = self.bc.getCameraImage(w, h, self._view, self._proj,
+                                                     renderer=self.bc.ER_TINY_RENDERER)
+        return np.asarray(depth, dtype=np.float32).reshape(h, w), np.asarray(seg).reshape(h, w)
 
     def render_rgb(self, width: int, height: int) -> np.ndarray:
         """(height, width, 3) uint8 picture from the camera's pose (for people, not data)."""
@@ -89,7 +116,11 @@ class RangeCamera:
         fov_v = 2 * math.degrees(math.atan(math.tan(math.radians(self.model.angular_resolution_deg))
                                            * self.model.height / 2))
         proj = self.bc.computeProjectionMatrixFOV(fov_v, width / height, self.near, self.far)
-        rgba = self.bc.getCameraImage(width, height, view, proj, renderer=self.bc.ER_TINY_RENDERER)[2]
+        self._show_static(True)
+        try:
+            rgba = self.bc.getCameraImage(width, height, view, proj, renderer=self.bc.ER_TINY_RENDERER)[2]
+        finally:
+            self._show_static(False)
         return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[..., :3]
 
     def _view_matrix(self):

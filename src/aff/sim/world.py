@@ -50,7 +50,8 @@ class Scene:
                            phys["steps_per_control"], rob["max_joint_force"], rob["finger_force"])
         self.retract_arm()
         cam = cfg["camera"]
-        self.camera = RangeCamera(bc, camera_model(cam), cam["near"], cam["far"])
+        # the table is the only visible body now (the arm is hidden): the camera draws it once
+        self.camera = RangeCamera(bc, camera_model(cam), cam["near"], cam["far"], static_body=self.table)
         self.object: int | None = None
         self.spec: ObjectSpec | None = None
 
