@@ -9,6 +9,11 @@ joint targets to POSITION_CONTROL motors.
 Free-space moves that never touch the object (to the start pose of an action, and back
 to the retracted pose out of the camera's view) are not simulated: the joints are set to
 the IK solution for that pose. Every contact with the object happens under motor control.
+
+Parked (retracted) the arm only holds still, yet its links and nine motors cost a physics
+step about three times what the table and object cost. So a parked arm sleeps: Bullet
+skips a sleeping body, which still collides (a contact wakes it), until the next action
+wakes it.
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ class Panda:
         self.finger_target = 0.0
         self._visual_colours = {v[1]: v[7] for v in bc.getVisualShapeData(self.body)}
         self.visible = True
+        self.asleep = False
 
     # ---- state -----------------------------------------------------------------------
     def set_visible(self, visible: bool) -> None:
@@ -63,6 +69,12 @@ class Panda:
             self.bc.changeVisualShape(self.body, link, rgbaColor=rgba)
         self.visible = visible
 
+    def park(self, arm: tuple[float, ...]) -> None:
+        """Fold the arm to ``arm`` (rad), fingers closed, hidden from the camera and asleep."""
+        self.set_joints(arm, finger=0.0)
+        self.set_visible(False)
+        self._set_asleep(True)
+
     def set_joints(self, arm: tuple[float, ...], finger: float) -> None:
         """Put the arm at ``arm`` (rad) with each finger at ``finger`` (m), at rest, motors holding."""
         for j, q in zip(ARM_JOINTS, arm):
@@ -75,6 +87,7 @@ class Panda:
     def set_hand_pose(self, position, yaw: float, finger: float) -> None:
         """Put the hand at ``position`` pointing down with ``yaw`` (joint reset, no contact)."""
         self.set_visible(True)
+        self._set_asleep(False)
         self.set_joints(_REST, finger)
         orn = self._down(yaw)
         for _ in range(_IK_REFINEMENTS):
@@ -107,6 +120,17 @@ class Panda:
             self._step()
 
     # ---- internals ---------------------------------------------------------------------
+    def _set_asleep(self, asleep: bool) -> None:
+        """Sleep (allowed only while parked, so a still arm holding a lifted object never sleeps)."""
+        if asleep == self.asleep:
+            return
+        bc = self.bc
+        states = ((bc.ACTIVATION_STATE_ENABLE_SLEEPING, bc.ACTIVATION_STATE_SLEEP) if asleep
+                  else (bc.ACTIVATION_STATE_DISABLE_SLEEPING, bc.ACTIVATION_STATE_WAKE_UP))
+        for state in states:
+            bc.changeDynamics(self.body, -1, activationState=state)
+        self.asleep = asleep
+
     def _down(self, yaw: float):
         return self.bc.getQuaternionFromEuler([math.pi, 0.0, yaw])
 

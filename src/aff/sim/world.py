@@ -16,6 +16,8 @@ sequence of (object, rng) it is given.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pybullet
 from omegaconf import DictConfig
@@ -38,6 +40,7 @@ class Scene:
         self._workspace = cfg["workspace"]
         bc = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
         self.bc = bc
+        self._step_simulation = bc.stepSimulation   # the client builds a new callable per look-up
         phys = cfg["physics"]
         bc.setPhysicsEngineParameter(fixedTimeStep=phys["time_step"],
                                      numSolverIterations=phys["solver_iterations"],
@@ -94,12 +97,11 @@ class Scene:
 
     # ---- used by the actions -------------------------------------------------------------
     def step(self) -> None:
-        self.bc.stepSimulation()
+        self._step_simulation()
 
     def retract_arm(self) -> None:
         """Fold the arm out of the camera's view (tests check that no pixel then sees it)."""
-        self.robot.set_joints(self._retract, finger=0.0)
-        self.robot.set_visible(False)
+        self.robot.park(self._retract)
 
     def object_aabb(self) -> tuple[np.ndarray, np.ndarray]:
         lo, hi = self.bc.getAABB(self.object)
@@ -109,17 +111,21 @@ class Scene:
         """Step until the object is still for ``still_steps`` steps, has fallen off, or time is up."""
         s = self._settle
         max_steps = round(s["max_time"] / self.robot.dt)
+        lin_tol, ang_tol, fallen_z = s["linear_velocity_tol"], s["angular_velocity_tol"], s["fallen_z"]
+        # this loop runs a hundred steps per interaction: look the client's calls up once,
+        # and norms of 3-vectors are cheaper in math than in numpy
+        step, velocity, pose = self.step, self.bc.getBaseVelocity, self.bc.getBasePositionAndOrientation
         still = 0
         for n in range(max_steps):
-            self.step()
-            lin, ang = self.bc.getBaseVelocity(self.object)
-            if np.linalg.norm(lin) < s["linear_velocity_tol"] and np.linalg.norm(ang) < s["angular_velocity_tol"]:
+            step()
+            lin, ang = velocity(self.object)
+            if math.hypot(*lin) < lin_tol and math.hypot(*ang) < ang_tol:
                 still += 1
                 if still >= s["still_steps"]:
                     return n + 1
             else:
                 still = 0
-            if self.bc.getBasePositionAndOrientation(self.object)[0][2] < s["fallen_z"]:
+            if pose(self.object)[0][2] < fallen_z:
                 return n + 1
         return max_steps
 
