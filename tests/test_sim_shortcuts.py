@@ -1,7 +1,9 @@
 """The simulator's two shortcuts change nothing they should not (issue 15):
 
-* the camera draws the table once and composites it with each render: the range image
-  must equal, bit for bit, one render of the whole scene;
+* the camera draws the table once and composites it with each render of the window the
+  object may cover: the range image must be one render of the whole scene's (the same
+  pixels valid, ranges within 10 um: the window's frustum rounds a float32 depth's last
+  bit differently);
 * the parked arm sleeps: it must still be an obstacle, wake for the next action, and
   leave the outcomes of interactions as they are with an arm kept awake (up to the
   solver noise a changed warm start brings)."""
@@ -37,16 +39,44 @@ def _whole_scene_render(scene) -> np.ndarray:
         scene.camera._show_static(False)
 
 
+def _assert_same_image(got, want):
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(want))
+    np.testing.assert_allclose(got[~np.isnan(got)], want[~np.isnan(want)], rtol=0, atol=1e-5)
+
+
 @pytest.mark.parametrize("obj, action", [("box_large", "push_left"), ("cylinder_small", "push_forward"),
-                                         ("box_small", "lift"), ("pitcher", "lift")])
+                                         ("box_small", "lift"), ("pitcher", "lift"), ("ball_small", "lift"),
+                                         ("cylinder_small", "lift"), ("box_large", "lift")])
 def test_composited_range_image_is_the_whole_scene_render(scene, obj, action):
     scene.reset(obj, np.random.default_rng([3, len(obj)]))
     before = scene.sense()
     assert np.isfinite(before).mean() > 0.5
-    np.testing.assert_array_equal(before, _whole_scene_render(scene))
+    _assert_same_image(before, _whole_scene_render(scene))
     scene.execute(action)
     assert scene.robot.visible == (action == "lift")   # a lift ends holding: the arm is drawn, and masked
-    np.testing.assert_array_equal(scene.sense(), _whole_scene_render(scene))
+    _assert_same_image(scene.sense(), _whole_scene_render(scene))
+
+
+def test_link_boxes_hold_what_the_camera_draws_of_each_link(scene):
+    """The arm's links are drawn only where their boxes may change a pixel: each box must
+    hold its link's mesh, which differs from the collision mesh the box is Bullet's of."""
+    robot, camera = scene.robot, scene.camera
+    pixels = 0
+    for k, obj in enumerate(["box_small", "ball_small", "cylinder_small", "pitcher"]):
+        scene.reset(obj, np.random.default_rng([5, k]))
+        scene.execute("lift")
+        scene.bc.changeVisualShape(scene.object, -1, rgbaColor=[1, 1, 1, 0])
+        try:
+            for link in robot.visual_links:
+                robot.show_links([link])
+                seen = np.argwhere(camera._depth_and_segmentation()[1] == robot.body)
+                rows, cols = camera._window(scene._link_box(link))
+                pixels += len(seen)
+                assert ((seen[:, 0] >= rows.start) & (seen[:, 0] < rows.stop)
+                        & (seen[:, 1] >= cols.start) & (seen[:, 1] < cols.stop)).all(), (obj, link)
+        finally:
+            robot.set_visible(True)
+    assert pixels > 1000          # the links are in view
 
 
 def test_rgb_picture_still_shows_the_table(scene):

@@ -17,7 +17,11 @@ The tiny renderer shades every pixel a surface covers, and the table covers the 
 image: drawing it was two thirds of a render without the arm. The table never moves, so
 the pinhole camera draws it once (``static_body``) and then only what stands on it; a
 z-buffer keeps the nearer surface per pixel, so the per-pixel minimum of the two depth
-buffers is the depth buffer of the whole scene, bit for bit (tests/test_sim_camera.py).
+buffers is the depth buffer of the whole scene, bit for bit. Outside the pixels the bodies
+on the table can cover (their bounding box, projected) the image is the table's, so only
+that window is rendered: an off-centre frustum with the same rays, whose depths agree with
+a whole render's to the last bit of float32, a micrometre of range (so a range rounded to
+the shards' millimetre differs in about one pixel of a hundred images; tests/test_sim_shortcuts.py).
 """
 
 from __future__ import annotations
@@ -63,19 +67,29 @@ class RangeCamera:
             self._view = self._view_matrix()
             fov_v = math.degrees(2 * math.atan((model.height / 2) / model.fy))
             self._proj = bc.computeProjectionMatrixFOV(fov_v, model.width / model.height, near, far)
+            # the frustum's half extents on the near plane, to cut windows out of it
+            self._near_top = near * math.tan(math.radians(fov_v) / 2)
+            self._near_right = self._near_top * model.width / model.height
+            self._view_proj = (np.asarray(self._proj).reshape(4, 4).T
+                               @ np.asarray(self._view).reshape(4, 4).T)   # column-major lists
         self._static_body = static_body if model.model == "pinhole" else None
         if self._static_body is not None:
             self._static_colour = list(bc.getVisualShapeData(static_body)[0][7])
             self._static_depth, self._static_seg = self._depth_and_segmentation()
+            # seen pixels of the static body summed over every top-left rectangle of the
+            # image, with a zero row and column in front: any window's count in four look-ups
+            self._static_seen = np.pad((self._static_seg >= 0).cumsum(0).cumsum(1), ((1, 0), (1, 0)))
             self._show_static(False)
 
-    def sense(self, exclude_bodies: tuple[int, ...] = (), rng: np.random.Generator | None = None) -> np.ndarray:
+    def sense(self, exclude_bodies: tuple[int, ...] = (), rng: np.random.Generator | None = None,
+              within=None) -> np.ndarray:
         """(H, W) float64 range in metres, NaN where nothing (or an excluded body) is seen.
 
-        ``rng`` adds the camera's Gaussian noise; without it the ranges are exact.
+        ``rng`` adds the camera's Gaussian noise; without it the ranges are exact. ``within``:
+        see :meth:`render_depth`.
         """
         if self.model.model == "pinhole":
-            rng_m = self.render_depth(exclude_bodies)
+            rng_m = self.render_depth(exclude_bodies, within)
         else:
             rng_m = self.cast_rays(exclude_bodies)
         if rng is not None and self._sigma_m > 0:
@@ -83,13 +97,23 @@ class RangeCamera:
             rng_m = rng_m + noise   # NaN stays NaN
         return rng_m
 
-    def render_depth(self, exclude_bodies: tuple[int, ...] = ()) -> np.ndarray:
-        """Exact range along each pinhole ray from the tiny renderer's depth buffer."""
-        d, seg = self._depth_and_segmentation()
-        if self._static_body is not None:
-            # on a tie the static body wins, as it does drawn first in the same render
-            behind = self._static_depth <= d
-            d, seg = np.where(behind, self._static_depth, d), np.where(behind, self._static_seg, seg)
+    def render_depth(self, exclude_bodies: tuple[int, ...] = (), within=None) -> np.ndarray:
+        """Exact range along each pinhole ray from the tiny renderer's depth buffer.
+
+        ``within``: (lower, upper) corners of a table-frame box that holds every visible body
+        but the static one; the camera then renders only the pixels the box may cover.
+        """
+        if self._static_body is None:
+            d, seg = self._depth_and_segmentation()
+        else:
+            d, seg = self._static_depth.copy(), self._static_seg.copy()
+            rows, cols = self._window(within)
+            if rows.start < rows.stop and cols.start < cols.stop:
+                wd, wseg = self._depth_and_segmentation(rows, cols)
+                # on a tie the static body wins, as it does drawn first in the same render
+                behind = d[rows, cols] <= wd
+                d[rows, cols] = np.where(behind, d[rows, cols], wd)
+                seg[rows, cols] = np.where(behind, seg[rows, cols], wseg)
         d = d.astype(np.float64)
         z = self.far * self.near / (self.far - (self.far - self.near) * d)
         out = z / self._rays_camera[..., 2]
@@ -97,17 +121,60 @@ class RangeCamera:
         out[invalid] = np.nan
         return out
 
+    def may_show(self, box, beside=None) -> bool:
+        """Whether a body inside ``box`` ((lower, upper) corners, table frame) may change a
+        pixel of the range image, the static body and what lies in the box ``beside`` being
+        all else there is to see: a body that covers only pixels where nothing else is seen
+        is excluded from the image as those pixels are (both are invalid)."""
+        if self._static_body is None:
+            return True
+        rows, cols = self._window(box)
+        if rows.start >= rows.stop or cols.start >= cols.stop:
+            return False                      # out of the view
+        if beside is not None:
+            near_rows, near_cols = self._window(beside)
+            if (max(rows.start, near_rows.start) < min(rows.stop, near_rows.stop)
+                    and max(cols.start, near_cols.start) < min(cols.stop, near_cols.stop)):
+                return True
+        seen = self._static_seen
+        return bool(seen[rows.stop, cols.stop] - seen[rows.start, cols.stop]
+                    - seen[rows.stop, cols.start] + seen[rows.start, cols.start])
+
     def _show_static(self, shown: bool) -> None:
         """Draw the static body in renders or not (the tiny renderer skips zero alpha)."""
         if self._static_body is not None:
             rgba = self._static_colour[:3] + [self._static_colour[3] if shown else 0.0]
             self.bc.changeVisualShape(self._static_body, -1, rgbaColor=rgba)
 
-    def _depth_and_segmentation(self) -> tuple[np.ndarray, np.ndarray]:
-        """The tiny renderer's (H, W) float32 depth buffer and segmentation of the visible bodies."""
-        w, h = self.model.width, self.model.height
-        _, _, _, depth, seg = self.bc.getCameraImage(w, h, self._view, self._proj,
-                                                     renderer=self.bc.ER_TINY_RENDERER)
+    def _window(self, within) -> tuple[slice, slice]:
+        """Rows and columns of the pixels the box ``within`` may cover (all, without a box or
+        when part of it is behind the camera), a pixel of margin around them."""
+        h, w = self.model.height, self.model.width
+        if within is None:
+            return slice(0, h), slice(0, w)
+        lo, hi = within
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        clip = corners @ self._view_proj.T
+        if (clip[:, 3] <= self.near).any():
+            return slice(0, h), slice(0, w)
+        col = (clip[:, 0] / clip[:, 3] + 1) / 2 * w
+        row = (1 - clip[:, 1] / clip[:, 3]) / 2 * h        # image rows run down
+        return (slice(max(0, math.floor(row.min()) - 1), min(h, math.ceil(row.max()) + 1)),
+                slice(max(0, math.floor(col.min()) - 1), min(w, math.ceil(col.max()) + 1)))
+
+    def _depth_and_segmentation(self, rows: slice | None = None, cols: slice | None = None
+                                ) -> tuple[np.ndarray, np.ndarray]:
+        """The tiny renderer's float32 depth buffer and segmentation of the visible bodies, in
+        the window ``rows`` x ``cols`` of the image (default: all of it)."""
+        h, w = self.model.height, self.model.width
+        proj = self._proj
+        if rows is not None:
+            top, right = self._near_top, self._near_right
+            proj = self.bc.computeProjectionMatrix(-right + 2 * right * cols.start / w, -right + 2 * right * cols.stop / w,
+                                                   top - 2 * top * rows.stop / h, top - 2 * top * rows.start / h,
+                                                   self.near, self.far)
+            h, w = rows.stop - rows.start, cols.stop - cols.start
+        _, _, _, depth, seg = self.bc.getCameraImage(w, h, self._view, proj, renderer=self.bc.ER_TINY_RENDERER)
         return np.asarray(depth, dtype=np.float32).reshape(h, w), np.asarray(seg).reshape(h, w)
 
     def render_rgb(self, width: int, height: int) -> np.ndarray:

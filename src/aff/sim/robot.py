@@ -51,23 +51,36 @@ class Panda:
             bc.changeDynamics(self.body, link, lateralFriction=1.2, spinningFriction=0.01)
         self.finger_target = 0.0
         self._visual_colours = {v[1]: v[7] for v in bc.getVisualShapeData(self.body)}
-        self.visible = True
+        self._drawn = set(self._visual_colours)
         self.asleep = False
 
     # ---- state -----------------------------------------------------------------------
+    @property
+    def visual_links(self) -> tuple[int, ...]:
+        """The links that have a mesh to draw (-1 is the base)."""
+        return tuple(self._visual_colours)
+
+    @property
+    def visible(self) -> bool:
+        return bool(self._drawn)
+
     def set_visible(self, visible: bool) -> None:
         """Show or hide the arm's meshes in camera images (physics is unaffected).
 
-        The tiny renderer rasterises every mesh whether it lands in the image or not,
-        and the Panda's meshes cost it about four times more than the rest of the scene;
+        The tiny renderer transforms every vertex of a mesh whether it lands in the image
+        or not, and the Panda's meshes cost it about fifteen times the rest of the scene;
         hiding the arm while it is retracted out of view changes no pixel.
         """
-        if visible == self.visible:
-            return
-        for link, colour in self._visual_colours.items():
-            rgba = list(colour[:3]) + [colour[3] if visible else 0.0]
+        self.show_links(self._visual_colours if visible else ())
+
+    def show_links(self, links) -> None:
+        """Draw only ``links`` of the arm in camera images."""
+        links = set(links)
+        for link in links ^ self._drawn:
+            colour = self._visual_colours[link]
+            rgba = list(colour[:3]) + [colour[3] if link in links else 0.0]
             self.bc.changeVisualShape(self.body, link, rgbaColor=rgba)
-        self.visible = visible
+        self._drawn = links
 
     def park(self, arm: tuple[float, ...]) -> None:
         """Fold the arm to ``arm`` (rad), fingers closed, hidden from the camera and asleep."""

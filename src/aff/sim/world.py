@@ -29,6 +29,9 @@ from aff.sim.camera import RangeCamera, camera_model
 from aff.sim.objects import SPECS, ObjectSpec, Placement, create_body, resting_pose, sample_placement
 from aff.sim.robot import Panda
 
+_OBJECT_MARGIN = 0.01   # m
+_LINK_MARGIN = 0.03     # m
+
 
 class Scene:
     def __init__(self, sim_cfg):
@@ -79,7 +82,19 @@ class Scene:
 
     def sense(self, rng: np.random.Generator | None = None) -> np.ndarray:
         """(H, W) range image in metres, the robot filtered out; ``rng`` adds the camera noise."""
-        return self.camera.sense(exclude_bodies=(self.robot.body,), rng=rng)
+        exclude = (self.robot.body,)
+        box = self._object_box()
+        if not self.robot.visible:
+            return self.camera.sense(exclude_bodies=exclude, rng=rng, within=box)
+        # holding a lifted object, the arm reaches across the view, and its meshes are most of
+        # a render's cost: draw only the links that may cover the table or the object
+        robot = self.robot
+        robot.show_links([link for link in robot.visual_links
+                          if self.camera.may_show(self._link_box(link), beside=box)])
+        try:
+            return self.camera.sense(exclude_bodies=exclude, rng=rng)
+        finally:
+            robot.set_visible(True)
 
     def execute(self, action: str) -> None:
         """Perform ``action`` on the object through the arm's joints and let the scene settle."""
@@ -130,6 +145,21 @@ class Scene:
         return max_steps
 
     # ---- internals ---------------------------------------------------------------------
+    def _object_box(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """A box that holds what the camera draws of the object: its bounding box, widened
+        (Bullet's box is the collision shape's; the visual primitive of the same size lies
+        within it)."""
+        if self.object is None:
+            return None
+        lo, hi = self.object_aabb()
+        return lo - _OBJECT_MARGIN, hi + _OBJECT_MARGIN
+
+    def _link_box(self, link: int) -> tuple[np.ndarray, np.ndarray]:
+        """A box that holds the arm's mesh of ``link``: the box of its collision mesh, which
+        the visual mesh overhangs by millimetres (tests/test_sim_shortcuts.py), widened."""
+        lo, hi = self.bc.getAABB(self.robot.body, link)
+        return np.asarray(lo) - _LINK_MARGIN, np.asarray(hi) + _LINK_MARGIN
+
     def _build_table(self, t) -> int:
         half = [(t["x_max"] - t["x_min"]) / 2, (t["y_max"] - t["y_min"]) / 2, t["thickness"] / 2]
         centre = [(t["x_max"] + t["x_min"]) / 2, (t["y_max"] + t["y_min"]) / 2, -t["thickness"] / 2]
