@@ -108,8 +108,9 @@ class RangeCamera:
         else:
             d, seg = self._static_depth.copy(), self._static_seg.copy()
             rows, cols = self._window(within)
+            whole = (rows, cols) == (slice(0, self.model.height), slice(0, self.model.width))
             if rows.start < rows.stop and cols.start < cols.stop:
-                wd, wseg = self._depth_and_segmentation(rows, cols)
+                wd, wseg = self._depth_and_segmentation() if whole else self._depth_and_segmentation(rows, cols)
                 # on a tie the static body wins, as it does drawn first in the same render
                 behind = d[rows, cols] <= wd
                 d[rows, cols] = np.where(behind, d[rows, cols], wd)

@@ -11,9 +11,8 @@ to the retracted pose out of the camera's view) are not simulated: the joints ar
 the IK solution for that pose. Every contact with the object happens under motor control.
 
 Parked (retracted) the arm only holds still, yet its links and nine motors cost a physics
-step about three times what the table and object cost. So a parked arm sleeps: Bullet
-skips a sleeping body, which still collides (a contact wakes it), until the next action
-wakes it.
+step twice what the table and object cost. So a parked arm sleeps: Bullet skips a
+sleeping body, which still collides (a contact wakes it), until the next action wakes it.
 """
 
 from __future__ import annotations
@@ -68,8 +67,8 @@ class Panda:
         """Show or hide the arm's meshes in camera images (physics is unaffected).
 
         The tiny renderer transforms every vertex of a mesh whether it lands in the image
-        or not, and the Panda's meshes cost it about fifteen times the rest of the scene;
-        hiding the arm while it is retracted out of view changes no pixel.
+        or not, and the Panda's 100,000 triangles cost it about 18 ms, five times a render
+        of the whole table; hiding the arm while it is retracted out of view changes no pixel.
         """
         self.show_links(self._visual_colours if visible else ())
 

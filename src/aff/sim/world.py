@@ -29,6 +29,7 @@ from aff.sim.camera import RangeCamera, camera_model
 from aff.sim.objects import SPECS, ObjectSpec, Placement, create_body, resting_pose, sample_placement
 from aff.sim.robot import Panda
 
+# how far the boxes that bound what the camera draws of a body reach beyond Bullet's own
 _OBJECT_MARGIN = 0.01   # m
 _LINK_MARGIN = 0.03     # m
 
@@ -155,8 +156,9 @@ class Scene:
         return lo - _OBJECT_MARGIN, hi + _OBJECT_MARGIN
 
     def _link_box(self, link: int) -> tuple[np.ndarray, np.ndarray]:
-        """A box that holds the arm's mesh of ``link``: the box of its collision mesh, which
-        the visual mesh overhangs by millimetres (tests/test_sim_shortcuts.py), widened."""
+        """A box that holds the arm's mesh of ``link``: Bullet's box is its collision mesh's,
+        which need not hold the visual mesh; widened, it does (tests/test_sim_shortcuts.py
+        checks every link's drawn pixels in lift poses, and fails at 4 cm narrower)."""
         lo, hi = self.bc.getAABB(self.robot.body, link)
         return np.asarray(lo) - _LINK_MARGIN, np.asarray(hi) + _LINK_MARGIN
 
