@@ -3,11 +3,16 @@ bytes per interaction on disk; peak memory of the process. Other jobs share the 
 so it prints the load average and the process's CPU time too: interactions per CPU second
 is the per-core figure that does not depend on the load.
 
-    .venv/bin/python benchmarks/bench_sim.py [n_interactions]
+    .venv/bin/python benchmarks/bench_sim.py [n_interactions] [--json]
+
+``--json`` prints one JSON line instead (benchmarks/bench_sim_compare.py reads it). The
+script uses only the simulator's stable API, so it measures any commit's simulator run
+with that commit's ``src`` first on ``PYTHONPATH``.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import resource
 import sys
@@ -19,7 +24,7 @@ from aff.config import compose
 from aff.sim.dataset import ShardTimings, simulate_shard
 
 
-def main(n: int) -> None:
+def main(n: int, as_json: bool = False) -> None:
     cfg = compose("smoke", [f"sim.interactions_per_shard={n}"])
     timings = ShardTimings()
     with tempfile.TemporaryDirectory() as tmp:
@@ -30,6 +35,10 @@ def main(n: int) -> None:
         size = path.stat().st_size
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     per = {k: getattr(timings, k) / n * 1e3 for k in ("physics", "camera", "writing")}
+    if as_json:
+        print(json.dumps({"n": n, "wall_s": total, "cpu_s": cpu, "load": load, "bytes": size,
+                          "peak_mb": peak_mb, "ms_per_interaction": per}))
+        return
     print(f"interactions: {n}, wall {total:.1f} s (incl. world set-up), cpu-bound single process")
     print(f"load average (1 min) at start: {load:.2f} on {os.cpu_count()} cores")
     print(f"interactions/s: {n / total:.1f} wall, {n / cpu:.1f} per CPU second")
@@ -40,4 +49,5 @@ def main(n: int) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 200)
+    args = [a for a in sys.argv[1:] if a != "--json"]
+    main(int(args[0]) if args else 200, as_json="--json" in sys.argv[1:])
