@@ -52,7 +52,7 @@ def main(argv: list[str]) -> None:
                 "conditioned, most probable": ("conditioned", most_probable),
                 "conditioned": ("conditioned", most_likely_to_succeed)}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models["paper"].layout, plan.visible_min)
-    scene = Scene(cfg.sim)
+    scene = Scene(cfg.sim, branching=True)
     featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
     rows, t0 = [], time.perf_counter()
     try:

@@ -40,7 +40,7 @@ def world():
     from aff.sim.world import Scene
 
     cfg = compose("smoke")
-    scene = Scene(cfg.sim)
+    scene = Scene(cfg.sim, branching=True)
     yield scene, ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
     scene.close()
 

@@ -14,7 +14,7 @@ LIFTABLE = ("box_small", "ball_small", "cylinder_small")
 
 @pytest.fixture(scope="module")
 def scene():
-    s = Scene(compose("smoke").sim)
+    s = Scene(compose("smoke").sim, branching=True)
     yield s
     s.close()
 
@@ -92,3 +92,13 @@ def test_after_a_lift_the_object_is_put_down_not_dropped(scene, object_type):
             assert np.linalg.norm(after - before) <= 1.5 * speed * dt + 1e-3, (object_type, k)
         return
     pytest.fail(f"no grasp of {object_type} held in 3 tries")
+
+
+def test_a_scene_whose_parked_arm_sleeps_refuses_snapshots():
+    sleeping = Scene(compose("smoke").sim)
+    try:
+        sleeping.reset("box_small", np.random.default_rng(0))
+        with pytest.raises(RuntimeError, match="build it with Scene\\(sim_cfg, branching=True\\)"):
+            sleeping.snapshot()
+    finally:
+        sleeping.close()

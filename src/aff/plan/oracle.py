@@ -7,8 +7,10 @@ reaches the goal, judged on the perceived features like every policy. Extensions
 prefix that has lost the object from view (any goal but ``gone``) are skipped, since a
 policy's episode ends there too. Each branch continues from a snapshot of the world and of
 the camera-noise generator, which is bit-identical to replaying its prefix from the seeds
-(tests/test_sim_physics.py); so every policy's episode is one of the oracle's branches, and
-no policy can succeed where the oracle fails (``aff.plan.report`` checks).
+(tests/test_sim_sequences.py); so every policy's episode is one of the oracle's branches, and
+no policy can succeed where the oracle fails (``aff.plan.report`` checks). That needs the same
+physics in the oracle and the closed loop: both run a ``Scene(branching=True)``, whose parked
+arm never sleeps (the dataset's does, which changes outcomes by solver noise only).
 
 The fixed policy repeats the action that matches the goal (``fixed_action``). Neither
 depends on the learned models, so the ``oracle`` stage runs once per scene set and the
@@ -95,7 +97,7 @@ def run_oracle(cfg, exp: ExperimentPaths) -> None:
     layout = FeatureLayout(feature_names(cfg.perception.n_bins))
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, layout, plan.visible_min)
     scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, sim.objects)
-    scene = Scene(sim)
+    scene = Scene(sim, branching=True)
     featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
     rows = []
     try:

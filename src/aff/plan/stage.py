@@ -87,7 +87,7 @@ def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
     from aff.sim.world import Scene
 
     plan, sim = cfg.plan, cfg.sim
-    scene = Scene(sim)
+    scene = Scene(sim, branching=True)  # the oracle's physics: see aff.plan.oracle
     featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
     actions = next(iter(models.values())).network_model.actions
     # (policy, its one-step model, the network model that scores its first plan)

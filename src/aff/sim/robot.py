@@ -9,6 +9,13 @@ joint targets to POSITION_CONTROL motors.
 Free-space moves that never touch the object (to the start pose of an action, and back
 to the retracted pose out of the camera's view) are not simulated: the joints are set to
 the IK solution for that pose. Every contact with the object happens under motor control.
+
+Parked (retracted) the arm only holds still, yet its links and nine motors cost a physics
+step twice what the table and object cost. So a parked arm sleeps: Bullet skips a
+sleeping body, which still collides (a contact wakes it), until the next action wakes it.
+A sleeping arm keeps its motors' solver warm start, which PyBullet's ``restoreState`` does
+not restore; an arm built with ``may_sleep=False`` never sleeps, so that a restored world
+continues bit-identically (the planning scenes, ``aff.sim.world.Scene(branching=True)``).
 """
 
 from __future__ import annotations
@@ -28,9 +35,10 @@ _IK_REFINEMENTS = 4
 
 class Panda:
     def __init__(self, bc, base_position, step, steps_per_control: int, max_joint_force: float,
-                 finger_force: float):
+                 finger_force: float, may_sleep: bool = True):
         """``step`` advances the world by one physics step (the world owns stepping)."""
         self.bc = bc
+        self.may_sleep = may_sleep
         self.body = bc.loadURDF(f"{pybullet_data.getDataPath()}/franka_panda/panda.urdf",
                                 basePosition=base_position, useFixedBase=True)
         self._step = step
@@ -46,22 +54,42 @@ class Panda:
             bc.changeDynamics(self.body, link, lateralFriction=1.2, spinningFriction=0.01)
         self.finger_target = 0.0
         self._visual_colours = {v[1]: v[7] for v in bc.getVisualShapeData(self.body)}
-        self.visible = True
+        self._drawn = set(self._visual_colours)
+        self.asleep = False
 
     # ---- state -----------------------------------------------------------------------
+    @property
+    def visual_links(self) -> tuple[int, ...]:
+        """The links that have a mesh to draw (-1 is the base)."""
+        return tuple(self._visual_colours)
+
+    @property
+    def visible(self) -> bool:
+        return bool(self._drawn)
+
     def set_visible(self, visible: bool) -> None:
         """Show or hide the arm's meshes in camera images (physics is unaffected).
 
-        The tiny renderer rasterises every mesh whether it lands in the image or not,
-        and the Panda's meshes cost it about four times more than the rest of the scene;
-        hiding the arm while it is retracted out of view changes no pixel.
+        The tiny renderer transforms every vertex of a mesh whether it lands in the image
+        or not, and the Panda's 100,000 triangles cost it about 18 ms, five times a render
+        of the whole table; hiding the arm while it is retracted out of view changes no pixel.
         """
-        if visible == self.visible:
-            return
-        for link, colour in self._visual_colours.items():
-            rgba = list(colour[:3]) + [colour[3] if visible else 0.0]
+        self.show_links(self._visual_colours if visible else ())
+
+    def show_links(self, links) -> None:
+        """Draw only ``links`` of the arm in camera images."""
+        links = set(links)
+        for link in links ^ self._drawn:
+            colour = self._visual_colours[link]
+            rgba = list(colour[:3]) + [colour[3] if link in links else 0.0]
             self.bc.changeVisualShape(self.body, link, rgbaColor=rgba)
-        self.visible = visible
+        self._drawn = links
+
+    def park(self, arm: tuple[float, ...]) -> None:
+        """Fold the arm to ``arm`` (rad), fingers closed, hidden from the camera and asleep."""
+        self.set_joints(arm, finger=0.0)
+        self.set_visible(False)
+        self._set_asleep(self.may_sleep)
 
     def set_joints(self, arm: tuple[float, ...], finger: float) -> None:
         """Put the arm at ``arm`` (rad) with each finger at ``finger`` (m), at rest, motors holding."""
@@ -75,6 +103,7 @@ class Panda:
     def set_hand_pose(self, position, yaw: float, finger: float) -> None:
         """Put the hand at ``position`` pointing down with ``yaw`` (joint reset, no contact)."""
         self.set_visible(True)
+        self._set_asleep(False)
         self.set_joints(_REST, finger)
         orn = self._down(yaw)
         for _ in range(_IK_REFINEMENTS):
@@ -110,7 +139,26 @@ class Panda:
         for _ in range(max(1, round(duration / self.dt))):
             self._step()
 
+    def resume(self, finger_target: float, visible: bool, asleep: bool) -> None:
+        """The Python side of a world PyBullet has just restored (``restoreState``), which
+        leaves motor targets, visual colours and activation states as they were: set again."""
+        self.finger_target = finger_target
+        self.set_visible(visible)
+        self.asleep = not asleep  # so that _set_asleep applies the state, whatever Bullet holds
+        self._set_asleep(asleep)
+
     # ---- internals ---------------------------------------------------------------------
+    def _set_asleep(self, asleep: bool) -> None:
+        """Sleep (allowed only while parked, so a still arm holding a lifted object never sleeps)."""
+        if asleep == self.asleep:
+            return
+        bc = self.bc
+        states = ((bc.ACTIVATION_STATE_ENABLE_SLEEPING, bc.ACTIVATION_STATE_SLEEP) if asleep
+                  else (bc.ACTIVATION_STATE_DISABLE_SLEEPING, bc.ACTIVATION_STATE_WAKE_UP))
+        for state in states:
+            bc.changeDynamics(self.body, -1, activationState=state)
+        self.asleep = asleep
+
     def _down(self, yaw: float):
         return self.bc.getQuaternionFromEuler([math.pi, 0.0, yaw])
 

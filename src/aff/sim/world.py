@@ -23,6 +23,7 @@ while it is sensed; the next action first puts it back down under motor control
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,10 @@ from aff.sim.camera import RangeCamera, camera_model
 from aff.sim.objects import SPECS, ObjectSpec, Placement, create_body, resting_pose, sample_placement
 from aff.sim.robot import Panda
 
+# how far the boxes that bound what the camera draws of a body reach beyond Bullet's own
+_OBJECT_MARGIN = 0.01   # m
+_LINK_MARGIN = 0.03     # m
+
 
 @dataclass(frozen=True)
 class Snapshot:
@@ -44,12 +49,15 @@ class Snapshot:
     state_id: int
     finger_target: float
     arm_visible: bool
+    arm_asleep: bool
     holding: bool
 
 
 class Scene:
-    def __init__(self, sim_cfg):
-        """``sim_cfg``: the ``sim`` config section (DictConfig or plain dict)."""
+    def __init__(self, sim_cfg, branching: bool = False):
+        """``sim_cfg``: the ``sim`` config section (DictConfig or plain dict). ``branching``: the
+        scene will be snapshotted and restored, so its parked arm never sleeps (``aff.sim.robot``):
+        the same physics, but without the sleeping arm's cache that a restore cannot reset."""
         cfg = to_container(sim_cfg) if isinstance(sim_cfg, DictConfig) else dict(sim_cfg)
         self.cfg = cfg
         self.params = cfg["actions_params"]
@@ -57,6 +65,7 @@ class Scene:
         self._workspace = cfg["workspace"]
         bc = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
         self.bc = bc
+        self._step_simulation = bc.stepSimulation   # the client builds a new callable per look-up
         phys = cfg["physics"]
         bc.setPhysicsEngineParameter(fixedTimeStep=phys["time_step"],
                                      numSolverIterations=phys["solver_iterations"],
@@ -66,10 +75,12 @@ class Scene:
         rob = cfg["robot"]
         self._retract = tuple(rob["retract_joints"])
         self.robot = Panda(bc, [rob["base_x"], rob["base_y"], 0.0], self.step,
-                           phys["steps_per_control"], rob["max_joint_force"], rob["finger_force"])
+                           phys["steps_per_control"], rob["max_joint_force"], rob["finger_force"],
+                           may_sleep=not branching)
         self.retract_arm()
         cam = cfg["camera"]
-        self.camera = RangeCamera(bc, camera_model(cam), cam["near"], cam["far"])
+        # the table is the only visible body now (the arm is hidden): the camera draws it once
+        self.camera = RangeCamera(bc, camera_model(cam), cam["near"], cam["far"], static_body=self.table)
         self.object: int | None = None
         self.spec: ObjectSpec | None = None
         self.holding = False  # the hand holds the object up since the last lift
@@ -96,7 +107,19 @@ class Scene:
 
     def sense(self, rng: np.random.Generator | None = None) -> np.ndarray:
         """(H, W) range image in metres, the robot filtered out; ``rng`` adds the camera noise."""
-        return self.camera.sense(exclude_bodies=(self.robot.body,), rng=rng)
+        exclude = (self.robot.body,)
+        box = self._object_box()
+        if not self.robot.visible:
+            return self.camera.sense(exclude_bodies=exclude, rng=rng, within=box)
+        # holding a lifted object, the arm reaches across the view, and its meshes are most of
+        # a render's cost: draw only the links that may cover the table or the object
+        robot = self.robot
+        robot.show_links([link for link in robot.visual_links
+                          if self.camera.may_show(self._link_box(link), beside=box)])
+        try:
+            return self.camera.sense(exclude_bodies=exclude, rng=rng)
+        finally:
+            robot.set_visible(True)
 
     def execute(self, action: str) -> None:
         """Perform ``action`` on the object through the arm's joints and let the scene settle."""
@@ -107,18 +130,23 @@ class Scene:
         self.settle()
 
     def snapshot(self) -> Snapshot:
-        """Save the world, to try several continuations from it (``restore``)."""
-        return Snapshot(self.bc.saveState(), self.robot.finger_target, self.robot.visible, self.holding)
+        """Save the world, to try several continuations from it (``restore``; a scene built
+        with ``branching=True``)."""
+        if self.robot.may_sleep:
+            raise RuntimeError("snapshots of a scene whose parked arm sleeps do not continue exactly; "
+                               "build it with Scene(sim_cfg, branching=True)")
+        robot = self.robot
+        return Snapshot(self.bc.saveState(), robot.finger_target, robot.visible, robot.asleep, self.holding)
 
     def restore(self, snap: Snapshot) -> None:
         """Put the world back as it was at ``snap`` (the same object must still be loaded).
 
         Continuing from a restored world is bit-identical to continuing from the original
-        (tests/test_sim_physics.py), as PyBullet restores the contact cache too.
+        (tests/test_sim_sequences.py): PyBullet restores the contact cache too, and the arm
+        is told its motor targets and sleep state again.
         """
         self.bc.restoreState(snap.state_id)
-        self.robot.finger_target = snap.finger_target
-        self.robot.set_visible(snap.arm_visible)
+        self.robot.resume(snap.finger_target, snap.arm_visible, snap.arm_asleep)
         self.holding = snap.holding
 
     def forget(self, snap: Snapshot) -> None:
@@ -135,12 +163,11 @@ class Scene:
 
     # ---- used by the actions -------------------------------------------------------------
     def step(self) -> None:
-        self.bc.stepSimulation()
+        self._step_simulation()
 
     def retract_arm(self) -> None:
         """Fold the arm out of the camera's view (tests check that no pixel then sees it)."""
-        self.robot.set_joints(self._retract, finger=0.0)
-        self.robot.set_visible(False)
+        self.robot.park(self._retract)
 
     def object_aabb(self) -> tuple[np.ndarray, np.ndarray]:
         lo, hi = self.bc.getAABB(self.object)
@@ -150,21 +177,41 @@ class Scene:
         """Step until the object is still for ``still_steps`` steps, has fallen off, or time is up."""
         s = self._settle
         max_steps = round(s["max_time"] / self.robot.dt)
+        lin_tol, ang_tol, fallen_z = s["linear_velocity_tol"], s["angular_velocity_tol"], s["fallen_z"]
+        # this loop runs a hundred steps per interaction: look the client's calls up once,
+        # and norms of 3-vectors are cheaper in math than in numpy
+        step, velocity, pose = self.step, self.bc.getBaseVelocity, self.bc.getBasePositionAndOrientation
         still = 0
         for n in range(max_steps):
-            self.step()
-            lin, ang = self.bc.getBaseVelocity(self.object)
-            if np.linalg.norm(lin) < s["linear_velocity_tol"] and np.linalg.norm(ang) < s["angular_velocity_tol"]:
+            step()
+            lin, ang = velocity(self.object)
+            if math.hypot(*lin) < lin_tol and math.hypot(*ang) < ang_tol:
                 still += 1
                 if still >= s["still_steps"]:
                     return n + 1
             else:
                 still = 0
-            if self.bc.getBasePositionAndOrientation(self.object)[0][2] < s["fallen_z"]:
+            if pose(self.object)[0][2] < fallen_z:
                 return n + 1
         return max_steps
 
     # ---- internals ---------------------------------------------------------------------
+    def _object_box(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """A box that holds what the camera draws of the object: its bounding box, widened
+        (Bullet's box is the collision shape's; the visual primitive of the same size lies
+        within it)."""
+        if self.object is None:
+            return None
+        lo, hi = self.object_aabb()
+        return lo - _OBJECT_MARGIN, hi + _OBJECT_MARGIN
+
+    def _link_box(self, link: int) -> tuple[np.ndarray, np.ndarray]:
+        """A box that holds the arm's mesh of ``link``: Bullet's box is its collision mesh's,
+        which need not hold the visual mesh; widened, it does (tests/test_sim_shortcuts.py
+        checks every link's drawn pixels in lift poses, and fails at 4 cm narrower)."""
+        lo, hi = self.bc.getAABB(self.robot.body, link)
+        return np.asarray(lo) - _LINK_MARGIN, np.asarray(hi) + _LINK_MARGIN
+
     def _build_table(self, t) -> int:
         half = [(t["x_max"] - t["x_min"]) / 2, (t["y_max"] - t["y_min"]) / 2, t["thickness"] / 2]
         centre = [(t["x_max"] + t["x_min"]) / 2, (t["y_max"] + t["y_min"]) / 2, -t["thickness"] / 2]
