@@ -47,6 +47,7 @@ CLOSED_LOOP = "closed_loop.csv"  # success per goal and policy
 PLANNING_FILES = ("search.csv", "episodes.csv", CLOSED_LOOP)
 PLANNING_REPORT = "planning.md"  # written last by the planning stage
 ORACLE = "oracle.csv"  # the oracle and the fixed policy per closed-loop scene (the oracle stage)
+SOFTWARE = "software.csv"  # the environment summarize ran in (aff.versions.environment)
 SWEEP_FIGURES_DIR = "sweep_figures"
 # The sweep's heat maps over object K x bottleneck (summary column -> what it measures), drawn by
 # summarize; here so the Snakefile names their files without importing matplotlib.
@@ -199,6 +200,7 @@ class ExperimentPaths:
     svm_dir = _in("learn_svm", "svm")
     summary = _in("summarize", SUMMARY)
     sweep_figures_dir = _in("summarize", SWEEP_FIGURES_DIR)
+    software = _in("summarize", SOFTWARE)
     report = _in("summarize", REPORT, doc="Written last by summarize: its presence says the sweep is summarised.")
     planning_dir = _in("plan", "planning")
     planning_report = _in("plan", "planning", PLANNING_REPORT)

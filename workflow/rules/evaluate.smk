@@ -57,6 +57,8 @@ rule summarize:
                 subcategory="Heat maps over object K x bottleneck", labels={"number": what})
          for metric, what in paths.SWEEP_HEATMAPS.items()],
         report(PAT.report, caption="../report/report_md.rst", category="Sweep", subcategory="Summary"),
+        report(PAT.software, caption="../report/software.rst", category="Configuration",
+               subcategory="Software versions"),
     params:
         cfg=trigger("summarize"),
         overrides=overrides("summarize"),

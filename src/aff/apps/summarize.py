@@ -2,7 +2,7 @@
 
 Reads ``metrics.json`` and ``tables/*.csv`` of every point of the grid ``sweep.object_k``
 x ``sweep.bottleneck``; writes ``<exp_dir>/sweep_summary.csv`` and its heat maps
-``<exp_dir>/sweep_figures/<metric>.png``, logs the sweep's parent
+``<exp_dir>/sweep_figures/<metric>.png``, the software it ran with (``software.csv``), logs the sweep's parent
 MLflow run grouping the points' runs (``tracking.enabled``), then writes
 ``<exp_dir>/report.md`` last.
 """
@@ -19,16 +19,20 @@ from aff.paths import REPORT, ExperimentPaths, point_name
 
 @stage_app
 def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
+    import pandas as pd
+
     from aff.data.atomic import write_text
     from aff.evaluate.report import build_report
     from aff.evaluate.summary import grid, read_point_metrics, sweep_heatmaps, sweep_summary
     from aff.evaluate.tracking import track_sweep
+    from aff.versions import environment
 
     points = grid(cfg.sweep.object_k, cfg.sweep.bottleneck)
     reference = (cfg.sweep.reference.object_k, cfg.sweep.reference.bottleneck)
     summary = sweep_summary(exp, points)
     write_text(summary.to_csv(index=False), exp.summary)
     heatmaps = sweep_heatmaps(summary, reference, exp)
+    write_text(pd.DataFrame(environment(), columns=["software", "version"]).to_csv(index=False), exp.software)
     planning = exp.planning_report
     report = build_report(cfg.exp_name, exp, reference, summary, aff.config.to_container(cfg)["svm"],
                           planning.read_text() if planning.is_file() else None)

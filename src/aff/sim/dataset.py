@@ -9,7 +9,6 @@ appears equally often up to rounding) and shuffled.
 
 from __future__ import annotations
 
-import importlib.metadata
 import sys
 import time
 from dataclasses import dataclass
@@ -19,12 +18,12 @@ import numpy as np
 import pyarrow as pa
 from tqdm import tqdm
 
-import aff
 from aff.config import stage_hash
 from aff.data.atomic import write_parquet
 from aff.data.range_codec import encode
 from aff.data.shards import SHARD_SCHEMA, shard_metadata
 from aff.sim.world import Scene
+from aff.versions import package_versions
 
 
 @dataclass
@@ -43,11 +42,6 @@ def shard_plan(seed: int, shard: int, n: int, actions: list[str], objects: list[
     plan_objects = [objects[i % len(objects)] for i in range(n)]
     order_a, order_o = rng.permutation(n), rng.permutation(n)
     return [plan_actions[i] for i in order_a], [plan_objects[i] for i in order_o]
-
-
-def package_versions() -> dict[str, str]:
-    names = ("pybullet", "numpy", "pyarrow")
-    return {"aff": aff.__version__, **{n: importlib.metadata.version(n) for n in names}}
 
 
 def simulate_shard(cfg, shard: int, shards_dir: str | Path, timings: ShardTimings | None = None) -> Path:
