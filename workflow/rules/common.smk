@@ -249,4 +249,7 @@ def final_targets():
     if config.get("study"):
         return study_targets()
     p = PLAIN.paths
-    return [p.scene_figure, *p.feature_figures, p.report, p.planning_report]
+    # summarize's outputs by name, not only report.md: a results folder from before an output
+    # was added gets it on a plain rerun (Snakemake reruns a job for a missing output it is asked for)
+    return [p.scene_figure, *p.feature_figures, p.summary, *p.sweep_heatmaps, p.software, p.report,
+            p.planning_report]
