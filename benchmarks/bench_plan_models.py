@@ -10,7 +10,7 @@ scenes with, cumulatively:
 - ``paper``: the category's mean effect, re-categorised, most probable branch sequence ([29]);
 - ``paper, most likely``: the same model, the action sequence most likely to succeed;
 - ``conditioned, most probable``: per (object category, action, effect) mean effects, the
-  category kept along the path, the workspace's edge, most probable branch sequence;
+  category kept along the path, the seen table's edge, most probable branch sequence;
 - ``conditioned``: that model and the sequence most likely to succeed (``plan.models``' own).
 
 Prints the success rate per goal, with the fixed policy and the oracle from ``oracle.csv``.
@@ -42,7 +42,7 @@ def main(argv: list[str]) -> None:
     cfg = validate(compose(experiment, overrides))
     plan, exp = cfg.plan, ExperimentPaths.from_config(cfg)
     models = {name: load_learned(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs, name,
-                                 plan.min_branch_count, cfg.perception.workspace, plan.visible_min)
+                                 plan.min_branch_count, plan.visible_min)
               for name in ("paper", "conditioned")}
 
     def most_probable(m, goal, origin, start, depth):

@@ -7,7 +7,7 @@ import pytest
 
 from aff.plan.closed_loop import run_episode
 from aff.plan.goals import Goal
-from aff.plan.model import InView, NetworkModel, conditioned_effects, effect_prototypes
+from aff.plan.model import InView, NetworkModel, conditioned_effects, effect_prototypes, seen_extent
 from aff.plan.oracle import fixed_action
 from aff.plan.report import UpperBoundViolated, closed_loop_summary
 from aff.plan.search import best_first, planner
@@ -52,6 +52,15 @@ def test_in_view_hides_objects_predicted_off_the_workspace_and_ends_their_branch
     # so a push to the left that goes over the edge is a plan for "gone", not for "left"
     start = states[1]
     assert best_first(model, Goal("gone", 0.0, LAYOUT), start, start, 1, 0.1).actions == ("push_left",)
+
+
+def test_seen_extent_spans_the_visible_objects_centres():
+    init = np.stack([state(x=-0.2, y=0.1), state(x=0.25, y=-0.3, visible=0.0)])
+    final = np.stack([state(x=0.1, y=0.35), state(x=0.0, y=0.0, visible=0.0)])
+    assert seen_extent(init, final, LAYOUT, 0.5) == pytest.approx({"x_min": -0.2, "x_max": 0.1, "y_min": 0.1,
+                                                                  "y_max": 0.35})
+    with pytest.raises(ValueError, match="no visible object"):
+        seen_extent(init[1:], final[1:], LAYOUT, 0.5)
 
 
 def test_keep_category_freezes_the_start_states_category():
@@ -109,16 +118,18 @@ def _models():
     for start in _starts(np.random.default_rng(0), 300):
         for a in ACTIONS:
             label, effect = World(start).effect(a)
-            rows.append((int(categorize(start[None])[0]), ACTIONS.index(a), label, effect))
+            rows.append((int(categorize(start[None])[0]), ACTIONS.index(a), label, effect, start))
     objects, actions, labels = (np.array([r[i] for r in rows]) for i in range(3))
     effects = np.stack([r[3] for r in rows])
+    starts = np.stack([r[4] for r in rows])
+    extent = seen_extent(starts, starts + effects, LAYOUT, visible_min=0.5)  # where the world showed objects
     counts = np.zeros((2, len(ACTIONS), 6))
     np.add.at(counts, (objects, actions, labels), 1)
     table = counts / counts.sum(axis=2, keepdims=True)
     paper = NetworkModel(table, categorize, effect_prototypes(effects, labels, 6), ACTIONS)
     conditioned = InView(NetworkModel(table, categorize, conditioned_effects(effects, labels, objects, actions, 2,
                                                                              len(ACTIONS), 6, min_count=5),
-                                      ACTIONS, keep_category=True), LAYOUT, WORKSPACE, visible_min=0.5)
+                                      ACTIONS, keep_category=True), LAYOUT, extent, visible_min=0.5)
     return {"paper": paper, "conditioned": conditioned}
 
 

@@ -406,7 +406,8 @@ class Plan(Section):
     paper: as in [29], a branch adds its effect category's mean effect, and the search follows
     the most probable branch sequence, pruned at `threshold`; conditioned: the mean effect of
     the (object category, action, effect category), the object keeps its category along a
-    predicted path, an object predicted outside perception.workspace is gone, and the plan is
+    predicted path, an object predicted beyond where objects were seen on the table (the train
+    split's perceived centres) is gone, and the plan is
     the action sequence most likely to reach the goal over every branch. The first model also
     gives the search statistics."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20

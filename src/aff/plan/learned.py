@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 import pandas as pd
@@ -32,6 +31,7 @@ from aff.plan.model import (
     OneStepModel,
     conditioned_effects,
     effect_prototypes,
+    seen_extent,
 )
 from aff.schema import PLAN_MODELS
 
@@ -76,15 +76,12 @@ def object_categorizer(exp: ExperimentPaths, object_k: int, bottleneck: int, spa
 
 
 def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, inputs, model: str = "paper",
-                 min_branch_count: int = 1, workspace: Mapping | None = None,
-                 visible_min: float = 0.5) -> LearnedModels:
+                 min_branch_count: int = 1, visible_min: float = 0.5) -> LearnedModels:
     """The point's models for the planner; ``inputs`` is the config's inputs section, ``model``
-    one of ``aff.schema.PLAN_MODELS``; ``conditioned`` also needs ``min_branch_count``
-    and the perception ``workspace``, with ``visible_min`` (``aff.plan.model.InView``)."""
+    one of ``aff.schema.PLAN_MODELS``; ``conditioned`` also reads ``min_branch_count`` and
+    ``visible_min`` (``aff.plan.model.InView``, over the train split's ``seen_extent``)."""
     if model not in PLAN_MODELS:
         raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
-    if model == "conditioned" and workspace is None:
-        raise ValueError("the conditioned plan model needs the perception workspace")
     features = exp.features
     df = read_inputs(features, inputs)
     names = tuple(c.removeprefix("init_") for c in object_columns(df))
@@ -125,6 +122,10 @@ def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: st
     network_model = NetworkModel.from_network(network, object_k, categorize, effects, ACTIONS, keep)
     svm_model = DeterministicModel(svm_predict, effects, ACTIONS, categorize, keep)
     if model == "conditioned":
-        network_model, svm_model = (InView(m, layout, workspace, visible_min) for m in (network_model, svm_model))
+        train_rows = df.loc[train]
+        extent = seen_extent(train_rows[[f"init_{n}" for n in names]].to_numpy(dtype=np.float64),
+                             train_rows[[f"final_{n}" for n in names]].to_numpy(dtype=np.float64), layout,
+                             visible_min)
+        network_model, svm_model = (InView(m, layout, extent, visible_min) for m in (network_model, svm_model))
     return LearnedModels(network=network, network_model=network_model, svm_model=svm_model, layout=layout,
                          features=df)

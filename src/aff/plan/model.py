@@ -15,8 +15,9 @@ The predicted next state (``plan.model``):
   this tells them apart. The object keeps the category of the perceived start state along
   a predicted path (pushing a ball does not make it a box: re-categorising predicted states
   lets the position features change the category), and the prediction keeps to what the
-  camera can see (``InView``): an object whose predicted centre leaves the perception
-  workspace is not visible, and an object no longer visible has no next state.
+  camera can see (``InView``): an object whose predicted centre lies beyond where any
+  object was seen on the table (``seen_extent``) is not visible, and an object no longer
+  visible has no next state.
 
 With ``paper`` the predicted state is categorised again before the next step, as in [29].
 A search asks the model for the one that applies from its start state (``given``).
@@ -190,19 +191,36 @@ class DeterministicModel:
         return proba.reshape(n, n_actions, -1), states[:, None, None, :] + _lookup(self.effects, categories)
 
 
+def seen_extent(init_states: np.ndarray, final_states: np.ndarray, layout: "FeatureLayout",
+                visible_min: float) -> dict[str, float]:
+    """x_min, x_max, y_min, y_max of the perceived centres of every visible object in these
+    states: where objects have been seen on the table.
+
+    An object falls when its true centre passes the table's edge, and the perceived centre
+    of a partly seen object lies a centimetre or two nearer the middle (the camera sees its
+    near side), so the table's own edge would predict falls a push too late.
+    """
+    states = np.concatenate([np.asarray(init_states, dtype=float), np.asarray(final_states, dtype=float)])
+    states = states[layout.column(states, VISIBILITY_FEATURE) >= visible_min]
+    if not len(states):
+        raise ValueError("no visible object in the states: no extent of the table seen")
+    x, y = layout.centre(states, "x"), layout.centre(states, "y")
+    return {"x_min": float(x.min()), "x_max": float(x.max()), "y_min": float(y.min()), "y_max": float(y.max())}
+
+
 @dataclass
 class InView:
     """``base``'s predictions kept to what the camera can see.
 
-    Perception sees only what lies in its workspace (``perception.workspace``): a predicted
-    state whose object centre is outside it gets visibility 0 (the data's vanished objects
-    have 0 in every non-shape feature but the shape's). A state whose object is not visible
-    has no branches (probability 0): an episode ends when the object is lost.
+    A predicted state whose object centre lies outside ``extent`` (``seen_extent``) gets
+    visibility 0 (the data's vanished objects have 0 in every non-shape feature but the
+    shape's). A state whose object is not visible has no branches (probability 0): an
+    episode ends when the object is lost.
     """
 
     base: OneStepModel
     layout: "FeatureLayout"
-    workspace: Mapping  # x_min, x_max, y_min, y_max in the table frame
+    extent: Mapping  # x_min, x_max, y_min, y_max of object centres, table frame
     visible_min: float
 
     @property
@@ -217,9 +235,9 @@ class InView:
         proba, children = self.base.branches(states)
         vis = self.layout.names.index(VISIBILITY_FEATURE)
         proba = np.where((states[:, vis] < self.visible_min)[:, None, None], 0.0, proba)
-        ws = self.workspace
+        ext = self.extent
         x, y = self.layout.centre(children, "x"), self.layout.centre(children, "y")
-        outside = (x < ws["x_min"]) | (x > ws["x_max"]) | (y < ws["y_min"]) | (y > ws["y_max"])
+        outside = (x < ext["x_min"]) | (x > ext["x_max"]) | (y < ext["y_min"]) | (y > ext["y_max"])
         children = children.copy()
         children[..., vis] = np.where(outside, 0.0, children[..., vis])
         return proba, children

@@ -91,7 +91,8 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         f"sequence, expanding only branches with p > {plan.threshold:g};",
         "- `conditioned`: a branch adds the mean effect of the (object category, action, effect category) "
         f"where it has at least {plan.min_branch_count} train interactions, the object keeps its category along "
-        "the predicted path, an object whose predicted centre leaves the perception workspace is gone, and the "
+        "the predicted path, an object whose predicted centre lies beyond where objects were seen on the table "
+        "(train split) is gone, and the "
         "plan is the action sequence most likely to reach the goal summed over every branch.",
         "",
         f"### Search on test-split start states (predicted, no simulation; model `{plan.models[0]}`)",

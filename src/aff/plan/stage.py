@@ -129,7 +129,7 @@ def run_planning(cfg, exp: ExperimentPaths) -> None:
     MLflow (when ``tracking.enabled``)."""
     plan = cfg.plan
     models = {name: load_learned(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs, name,
-                                 plan.min_branch_count, cfg.perception.workspace, plan.visible_min)
+                                 plan.min_branch_count, plan.visible_min)
               for name in plan.models}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, next(iter(models.values())).layout,
                        plan.visible_min)
