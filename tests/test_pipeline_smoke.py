@@ -43,23 +43,19 @@ def interrupt_when(path_glob: str, workdir: Path, *args: str, env: dict[str, str
     file matching ``path_glob`` exists; return its output."""
     log = workdir.parent / f"{workdir.name}-interrupted.log"
     with open(log, "w") as out:
+        # A shell starts background commands with SIGINT ignored, and Python keeps an ignored
+        # SIGINT ignored: restore the default, or a suite run in the background never interrupts
         proc = subprocess.Popen([*SNAKEMAKE, "--directory", str(workdir), *args], env=env, stdout=out,
-                                stderr=subprocess.STDOUT, start_new_session=True)
+                                stderr=subprocess.STDOUT, start_new_session=True,
+                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         try:
             deadline = time.monotonic() + 600
             while not [p for p in workdir.glob(path_glob) if not p.name.startswith(".")]:  # .name.tmp: atomic writes
                 assert proc.poll() is None, f"Snakemake ended before {path_glob} appeared:\n{log.read_text()[-3000:]}"
                 assert time.monotonic() < deadline, f"no {path_glob} after 600 s"
                 time.sleep(0.2)
-            # Ctrl-C, and again every few seconds while it keeps going, as a user would: in one
-            # suite run Snakemake carried on to the end after a single SIGINT
-            for _ in range(20):
-                os.killpg(proc.pid, signal.SIGINT)
-                try:
-                    proc.wait(timeout=6)
-                    break
-                except subprocess.TimeoutExpired:
-                    continue
+            os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C
+            proc.wait(timeout=120)
         finally:
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)

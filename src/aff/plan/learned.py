@@ -122,10 +122,11 @@ def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: st
     network_model = NetworkModel.from_network(network, object_k, categorize, effects, ACTIONS, keep)
     svm_model = DeterministicModel(svm_predict, effects, ACTIONS, categorize, keep)
     if model == "conditioned":
-        train_rows = df.loc[train]
-        extent = seen_extent(train_rows[[f"init_{n}" for n in names]].to_numpy(dtype=np.float64),
-                             train_rows[[f"final_{n}" for n in names]].to_numpy(dtype=np.float64), layout,
-                             visible_min)
+        # learning reads init and effect columns: final = init + effect (the vanished-effect
+        # views change only the rows whose object vanished, which seen_extent leaves out)
+        init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
+        extent = seen_extent(init, init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64),
+                             layout, visible_min)
         network_model, svm_model = (InView(m, layout, extent, visible_min) for m in (network_model, svm_model))
     return LearnedModels(network=network, network_model=network_model, svm_model=svm_model, layout=layout,
                          features=df)
