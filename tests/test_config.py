@@ -158,12 +158,19 @@ def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():
     assert changed("plan.models=[conditioned]", "plan.threshold=0.2") == {"plan"}
     assert changed("plan.depth=2") == {"oracle", "plan"}
     assert "featurize" in changed("seed=3") and "simulate" in changed("seed=3")
+    # the factored network's keys are no trigger of the sweep's network, nor its estimator's of the nodes
+    assert changed("bn.search.score=k2", "bn.search.black_list=[[dx,dy]]") == {"learn_structure"}
+    assert changed("bn.nodes.shape_k=6") == {"factor_nodes"}
+    assert changed("bn.structure=pc") == set()  # a wildcard of its jobs
+    assert changed("bn.structures=[fixed,pc]") == {"compare_structures"}
+    assert changed("bn.equivalent_sample_size=2") == {"learn_point", "learn_structure"}
 
 
 def test_provenance_records_everything_upstream_and_its_hash():
     cfg = compose("smoke", ["cluster.object_k=5"])
     record = aff.config.provenance(cfg, "learn_point")
-    assert record["covers"] == ["ae", "bn", "cluster", "inputs", "perception", "seed", "sim", "svm"]
+    assert record["covers"] == ["ae", "bn.equivalent_sample_size", "bn.estimator", "bn.prior_type", "bn.pseudo_count",
+                                "cluster", "inputs", "perception", "seed", "sim", "svm"]
     assert record["config"]["cluster"]["object_k"] == 5
     assert "compression_level" not in record["config"]["sim"]  # runtime keys are no part of it
     assert record["config_hash"] == aff.config.config_hash(record["config"])

@@ -25,6 +25,8 @@ def test_the_default_layout():
     assert point.evaluated()[-1] == point.dir / "metrics.json"  # written last
     assert (exp.summary, exp.report, exp.planning_report) == (root / "sweep_summary.csv", root / "report.md",
                                                              root / "planning/planning.md")
+    assert (exp.nodes, exp.structure_dir("pc"), exp.structure_report) == (
+        root / "structure/nodes.parquet", root / "structure/pc", root / "structure/structure.md")
     assert exp.store == root / "tracking/store.json"
     assert exp.log("simulate", 0) == root / "logs/simulate/0.log"
     assert exp.benchmark("featurize") == root / "benchmarks/featurize.tsv"

@@ -228,10 +228,13 @@ def test_after_a_failed_point_a_rerun_does_only_what_is_missing(smoke_copy):
     ("sim.no_such_key=1", "no_such_key"),
     ("sim.n_shards=many", "sim.n_shards"),
     ("cluster.object_k=1", "cluster.object_k"),
+    ("bn.search.black_list=[[shape,teleport]]", "'teleport'"),
+    ("bn.search.order=[[action,shape],[dx,dy,dz]]", "'position_x' is missing"),
+    ("bn.search.white_list=[[dx,dy],[dy,dx]]", "dx -> dy -> dx is a cycle"),
 ])
 def test_bad_overrides_fail_the_dry_run_naming_the_key(tmp_path, override, named):
     done = subprocess.run([*SNAKEMAKE, "--directory", str(tmp_path), "-n", "--config", "experiment=smoke",
-                           f"overrides=[{override}]"], capture_output=True, text=True, timeout=300)
+                           f"overrides={json.dumps([override])}"], capture_output=True, text=True, timeout=300)
     assert done.returncode != 0
     assert named in done.stdout + done.stderr
 
@@ -246,7 +249,7 @@ def test_unknown_experiment_fails_the_dry_run(tmp_path):
 # Every rule of the smoke experiment with its number of jobs (2 shards, a 2 x 2 sweep grid).
 EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 1, "feature_figures": 1, "learn_effects": 1,
               "learn_autoencoder": 2, "learn_svm": 1, "learn_point": 4, "evaluate_point": 4, "oracle": 1, "plan": 1,
-              "summarize": 1, "all": 1}
+              "summarize": 1, "factor_nodes": 1, "learn_structure": 3, "compare_structures": 1, "all": 1}
 
 
 @pytest.mark.parametrize("overrides, jobs", [
@@ -255,6 +258,7 @@ EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 1, "feature_figures
                              "summarize": 1, "all": 1}),
     (["plan.episodes=2"], {"oracle": 1, "plan": 1, "summarize": 1, "all": 1}),
     (["plan.models=[conditioned]"], {"plan": 1, "summarize": 1, "all": 1}),  # the oracle needs no model
+    (["bn.search.score=k2"], {"learn_structure": 3, "compare_structures": 1, "all": 1}),  # the sweep's network stays
     (["sim.camera.noise_variance_cm2=0.3"], EVERYTHING),
     (["sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001"], {}),  # runtime knobs
 ])

@@ -17,7 +17,7 @@ from aff.evaluate import figures
 from aff.evaluate import paper_numbers as paper
 
 CAPTIONS = sorted((Path(__file__).resolve().parents[1] / "workflow" / "report").glob("*.rst"))
-SNAKEMAKE = SimpleNamespace(wildcards=SimpleNamespace(object_k="7", bottleneck="3"),
+SNAKEMAKE = SimpleNamespace(wildcards=SimpleNamespace(object_k="7", bottleneck="3", structure="hill_climb"),
                             config={"experiment": "smoke", "overrides": [], "study": None})
 # the link targets Snakemake appends to every caption before rendering it (snakemake.report)
 SNAKEMAKE_LINKS = "\n\n.. _Workflow: javascript:show_panel('workflow')\n.. _Statistics: javascript:show_panel('statistics')\n"

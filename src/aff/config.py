@@ -24,8 +24,13 @@ from pydantic import ValidationError
 
 from aff import schema
 from aff.data.features import feature_names
+from aff.learn.nodes import FACTORED_NODES
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
+
+# The keys of the network's parameter estimate (the paper's network and the factored one's
+# CPTs); the rest of ``bn`` is the factored network's and no rerun trigger of the sweep.
+NETWORK_KEYS = ("bn.estimator", "bn.prior_type", "bn.equivalent_sample_size", "bn.pseudo_count")
 
 # Keys each stage reads from the configuration (a section or a dotted key). ``wildcards``
 # are keys a Snakemake job gets from its output path instead (e.g. ``ae.bottleneck``): a
@@ -42,7 +47,8 @@ STAGES: dict[str, dict[str, tuple[str, ...]]] = {
                       "wildcards": (), "upstream": ("featurize",)},
     "learn_autoencoder": {"reads": ("inputs.object_set", "ae"), "wildcards": ("ae.bottleneck",), "upstream": ("featurize",)},
     "learn_svm": {"reads": ("inputs", "svm"), "wildcards": (), "upstream": ("featurize", "learn_effects")},
-    "learn_point": {"reads": ("inputs", "cluster", "bn", "svm", "ae.bottleneck"), "wildcards": ("cluster.object_k", "ae.bottleneck"),
+    "learn_point": {"reads": ("inputs", "cluster", *NETWORK_KEYS, "svm", "ae.bottleneck"),
+                    "wildcards": ("cluster.object_k", "ae.bottleneck"),
                     "upstream": ("featurize", "learn_effects", "learn_autoencoder")},
     "track_init": {"reads": ("exp_name", "tracking"), "wildcards": (), "upstream": ()},
     "evaluate_point": {"reads": ("seed", "inputs", "eval", "tracking"), "wildcards": (),
@@ -54,6 +60,11 @@ STAGES: dict[str, dict[str, tuple[str, ...]]] = {
              "upstream": ("learn_point", "learn_svm", "oracle")},
     "summarize": {"reads": ("sweep", "eval", "svm", "tracking"), "wildcards": (),
                   "upstream": ("evaluate_point", "plan")},
+    "factor_nodes": {"reads": ("bn.nodes", "cluster.n_init", "cluster.max_iter", "cluster.seed"), "wildcards": (),
+                     "upstream": ("featurize",)},
+    "learn_structure": {"reads": ("bn.structure", "bn.search", *NETWORK_KEYS, "tracking"),
+                        "wildcards": ("bn.structure",), "upstream": ("factor_nodes",)},
+    "compare_structures": {"reads": ("bn.structures",), "wildcards": (), "upstream": ("learn_structure",)},
 }
 
 
@@ -221,6 +232,65 @@ def _check_across_keys(c: schema.Root) -> None:
             require(value in grid, f"{where}.{key}", value, f"one of sweep.{key} {grid} (a point of the sweep)")
     require(max(sweep.bottleneck) < n_inputs, "sweep.bottleneck", sweep.bottleneck,
             f"bottlenecks below the {n_inputs} object features")
+    check_structure_search(c.bn.search, FACTORED_NODES)
+
+
+def check_structure_search(search: schema.StructureSearch, nodes: Iterable[str], key: str = "bn.search") -> None:
+    """The white list, black list and order of ``search`` against the network's ``nodes``
+    (the factored network's at parse time; a table's columns for another dataset): every name
+    known, the order naming every node once, the white list acyclic, within the order and
+    disjoint from the black list."""
+    nodes = list(nodes)
+    known = set(nodes)
+    for name in ("white_list", "black_list"):
+        for i, edge in enumerate(getattr(search, name)):
+            for node in edge:
+                require(node in known, f"{key}.{name}[{i}]", edge, f"nodes of the network; {node!r} is none of {nodes}")
+            require(edge[0] != edge[1], f"{key}.{name}[{i}]", edge, "an edge between two different nodes")
+    if search.order:
+        named = [n for tier in search.order for n in tier]
+        for node in named:
+            require(node in known, f"{key}.order", search.order, f"nodes of the network; {node!r} is none of {nodes}")
+            require(named.count(node) == 1, f"{key}.order", search.order, f"each node once; {node!r} is named twice")
+        for node in nodes:
+            require(node in named, f"{key}.order", search.order, f"every node in a tier ([] = no order); {node!r} is missing")
+        tier = {n: i for i, t in enumerate(search.order) for n in t}
+        for i, (a, b) in enumerate(search.white_list):
+            require(tier[a] <= tier[b], f"{key}.white_list[{i}]", [a, b],
+                    f"an edge the order allows; {a!r} is in a later tier than {b!r}")
+    black = {tuple(e) for e in search.black_list}
+    for i, edge in enumerate(search.white_list):
+        require(tuple(edge) not in black, f"{key}.white_list[{i}]", edge, "an edge that is not black-listed too")
+    cycle = _cycle([tuple(e) for e in search.white_list])
+    require(not cycle, f"{key}.white_list", search.white_list, f"acyclic edges; {' -> '.join(cycle)} is a cycle")
+
+
+def _cycle(edges: list[tuple[str, str]]) -> list[str]:
+    """A directed cycle of ``edges`` (its nodes, the first repeated at the end), [] if none."""
+    children: dict[str, list[str]] = {}
+    for a, b in edges:
+        children.setdefault(a, []).append(b)
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+
+    def visit(node: str, path: list[str]) -> list[str]:
+        state[node] = 1
+        for child in children.get(node, []):
+            if state.get(child) == 1:
+                on_path = path + [node]
+                return on_path[on_path.index(child):] + [child]
+            if child not in state:
+                found = visit(child, path + [node])
+                if found:
+                    return found
+        state[node] = 2
+        return []
+
+    for start in list(children):
+        if start not in state:
+            found = visit(start, [])
+            if found:
+                return found
+    return []
 
 
 def to_container(cfg: DictConfig) -> dict:

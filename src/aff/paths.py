@@ -11,6 +11,7 @@ config; everything else is derived here:
 - ``effects/``, ``ae/bottleneck~B/``, ``svm/``, ``sweep/object_k~K/bottleneck~B/``
   (:class:`PointPaths`), ``sweep_summary.csv``, ``sweep_figures/``, ``report.md``, ``planning/``: what
   learning, evaluation and planning make of the data
+- ``structure/``: the factored network's nodes, one folder per structure, their comparison
 - ``tracking/store.json``, ``logs/``, ``benchmarks/``, ``hydra/``: bookkeeping
 - ``variants/<name>/``: the same layout for the stages that a variant of the run changes
   (``aff.variants``); ``ExperimentPaths.roots`` says which
@@ -57,6 +58,18 @@ SWEEP_HEATMAPS = {
     "object_nmi": "object categories against the true types (NMI)",
     "tuple_acc_p0.25": "true (action, object) tuple in the set at p > 0.25 (Table 3)",
 }
+# The structure stages (aff.learn.structure): the factored network's node table once, then one
+# folder per structure, then the comparison.
+STRUCTURE_DIR = "structure"
+NODES = "nodes.parquet"  # interaction_id, split and one integer column per node
+NODE_STATES = "nodes.json"  # per node: its role and what each state means
+STRUCTURE_FILES = {  # file -> what it holds (the report's captions say more)
+    "edges.csv": "the DAG's edges (source, target)",
+    "dag.png": "the DAG",
+    "metrics.json": "parameters, test log-likelihood, accuracies, search time",
+}
+STRUCTURE_COMPARISON = "comparison.csv"
+STRUCTURE_REPORT = "structure.md"  # written last by compare_structures
 SCENE_FIGURE = "scene.png"
 FEATURE_FIGURES = ("features_cylinder.png", "features_by_object.png")
 
@@ -204,6 +217,18 @@ class ExperimentPaths:
     planning_report = _in("plan", "planning", PLANNING_REPORT)
     closed_loop = _in("plan", "planning", CLOSED_LOOP)
     oracle = _in("oracle", "planning", ORACLE)
+
+    nodes = _in("factor_nodes", STRUCTURE_DIR, NODES)
+    node_states = _in("factor_nodes", STRUCTURE_DIR, NODE_STATES)
+    structure_comparison = _in("compare_structures", STRUCTURE_DIR, STRUCTURE_COMPARISON)
+    structure_report = _in("compare_structures", STRUCTURE_DIR, STRUCTURE_REPORT)
+
+    def structure_dir(self, name: Any) -> Path:
+        """One structure's folder (``bn.structure``): STRUCTURE_FILES."""
+        return self.root("learn_structure") / STRUCTURE_DIR / str(name)
+
+    def structure_files(self, name: Any) -> list[Path]:
+        return [self.structure_dir(name) / f for f in STRUCTURE_FILES]
 
     def ae_dir(self, bottleneck: Any) -> Path:
         return self.root("learn_autoencoder") / "ae" / f"bottleneck~{bottleneck}"

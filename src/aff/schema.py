@@ -24,6 +24,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 from aff.data.camera_model import MODELS
 from aff.data.shards import ACTIONS, OBJECT_TYPES
+from aff.learn.nodes import default_order
 
 RUNTIME = {"runtime": True}
 
@@ -308,14 +309,77 @@ ESTIMATORS: tuple[str, ...] = get_args(Estimator)
 PRIOR_TYPES: tuple[str, ...] = get_args(PriorType)
 
 
+StructureName = Literal["fixed", "hill_climb", "pc"]
+STRUCTURES: tuple[str, ...] = get_args(StructureName)
+Score = Literal["bic", "k2", "bdeu"]
+Edge = Annotated[list[str], Field(min_length=2, max_length=2)]
+
+
+def _increasing(edges: list[float]) -> list[float]:
+    if any(b <= a for a, b in zip(edges, edges[1:])):
+        raise ValueError("strictly increasing bin edges")
+    return edges
+
+
+class FactoredNodes(Section):
+    """How the factored network's nodes (aff.learn.nodes) are made discrete from the features
+    (aff.learn.factored); every model is fitted on the train split."""
+
+    shape_k: Annotated[int, Field(ge=2)] = 5
+    """shape categories: K-means on the 36 initial angle-histogram features, standardised (not
+    the sweep's object categories, which see the position too)"""
+    shape_change_k: Annotated[int, Field(ge=2)] = 4
+    """shape-change categories: K-means on the 36 effect angle-histogram features of the rows
+    whose object stays in view, standardised; a vanished object is a state of its own"""
+    position_bins: Annotated[int, Field(ge=2)] = 3
+    """the initial centre's x and y: this many equal-frequency bins (train quantiles)"""
+    displacement_edges: Annotated[list[float], Field(min_length=1), AfterValidator(_increasing)] = [
+        -0.05, -0.01, 0.01, 0.05]
+    """bin edges (m) of the change of the object's centre along x, y and z (n edges: n + 1
+    bins, and a last state for a vanished object). A push moves an object about 10 cm, a lift
+    12 cm; +-1 cm is "did not move" under the camera's noise"""
+
+
+class StructureSearch(Section):
+    """Structure learning over the factored network's nodes (``bn.structure`` hill_climb or pc).
+    A white-listed edge is always in the graph, a black-listed one never (bnlearn's meaning);
+    ``order`` is a list of tiers: no edge points from a later tier to an earlier one."""
+
+    score: Score = "bic"
+    """hill_climb: bic (BIC, as Montesano et al. 2008 and Salvi et al. 2012) | k2 | bdeu
+    (bn.equivalent_sample_size)"""
+    max_indegree: Optional[Annotated[int, Field(ge=1)]] = 4
+    """hill_climb: at most this many parents per node (null: no limit)"""
+    significance: Annotated[float, Field(gt=0, lt=1)] = 0.01
+    """pc: chi-square independence tests at this level"""
+    max_cond_vars: Annotated[int, Field(ge=0)] = 3
+    """pc: largest conditioning set tested"""
+    white_list: list[Edge] = []
+    """[parent, child] edges every structure contains (the fixed graph too)"""
+    black_list: list[Edge] = []
+    """[parent, child] edges no structure contains (the fixed graph too)"""
+    order: list[Annotated[list[str], Field(min_length=1)]] = default_order()
+    """tiers of nodes, naming every node once; [] = no order. Default: the action and object nodes
+    first, the effect nodes last (an effect cannot cause the object)"""
+
+
 class BayesNet(Section):
-    """The Bayesian network O -> E <- A (pgmpy DiscreteBayesianNetwork)."""
+    """The Bayesian network O -> E <- A (pgmpy DiscreteBayesianNetwork), and the factored
+    network whose structure is learned beside it (aff.learn.structure)."""
 
     estimator: Estimator = "bayes"
     prior_type: PriorType = "BDeu"
     """bayes only: BDeu (equivalent_sample_size) | dirichlet (pseudo_count) | K2 (all 1)"""
     equivalent_sample_size: Positive = 5
     pseudo_count: Positive = 1.0
+    structure: StructureName = "fixed"
+    """the factored network's graph. fixed: every object node and the action a parent of every
+    effect node (the paper's O -> E <- A, split into nodes); hill_climb: pgmpy's HillClimbSearch
+    (bn.search.score); pc: pgmpy's PC (constraint-based). A learn_structure job is told its own"""
+    structures: distinct_list(StructureName) = list(STRUCTURES)
+    """the structures the pipeline learns and compares side by side (results/<exp>/structure/)"""
+    nodes: FactoredNodes = FactoredNodes()
+    search: StructureSearch = StructureSearch()
 
 
 class Svm(Section):

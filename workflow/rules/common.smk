@@ -16,7 +16,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 
 import aff.config
-from aff import paths, variants
+from aff import paths, schema, variants
 from aff.study.design import load_study, study_dir, study_runs
 
 EXPERIMENT = config["experiment"]
@@ -95,6 +95,9 @@ MEM_MB = {  # measured peak (MB) in brackets, paper scale, 2026-12-13
     "summarize": 290,          # 248
     "oracle": 300,             # 259
     "plan": 770,               # 673
+    "factor_nodes": 700,       # not yet measured at paper scale
+    "learn_structure": 700,    # not yet measured at paper scale
+    "compare_structures": 300,  # not yet measured at paper scale
 }
 # BLAS, OpenMP (scikit-learn's K-means) and torch (aff.apps.stage_app) each start one
 # thread per core unless told; a job gets exactly the `threads:` its rule declares.
@@ -203,6 +206,12 @@ POINT_REPORT = {  # what a reader sees of every sweep point
 }
 
 
+STRUCTURE_REPORT = {  # what a reader sees of every structure
+    "edges.csv": ("structure_edges", "Structure learning", "Edge lists"),
+    "dag.png": ("structure_dag", "Structure learning", "DAGs"),
+}
+
+
 # --- what the rules read: input functions of the job's wildcards ---------------------
 
 def learn_point_inputs(wildcards):
@@ -231,6 +240,11 @@ def plan_inputs(wildcards):
 
 
 
+def structure_inputs(wildcards):
+    o = owner("learn_structure", wildcards)
+    return [o.paths.nodes, o.paths.node_states, *([o.paths.store] if o.cfg.tracking.enabled else [])]
+
+
 def study_members():
     """(variant, seed, metrics.json, closed_loop.csv or None) of every run at every point."""
     rows = []
@@ -249,4 +263,4 @@ def final_targets():
     if config.get("study"):
         return study_targets()
     p = PLAIN.paths
-    return [p.scene_figure, *p.feature_figures, p.report, p.planning_report]
+    return [p.scene_figure, *p.feature_figures, p.report, p.planning_report, p.structure_report]

@@ -9,7 +9,7 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from aff import track
-from aff.paths import ExperimentPaths, point_name
+from aff.paths import STRUCTURE_FILES, ExperimentPaths, point_name
 
 
 def _mlflow_tables(tables: Mapping[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
@@ -49,3 +49,16 @@ def create_store(cfg: DictConfig) -> tuple[str, str]:
     uri, artifacts = track.configured_store(cfg.tracking)
     _, experiment_id = track.ensure_experiment(cfg.exp_name, uri, artifacts)
     return uri, experiment_id
+
+
+def track_structure(cfg: DictConfig, exp: ExperimentPaths, name: str, metrics: Mapping,
+                    edges: pd.DataFrame) -> str:
+    """One structure's run (role ``structure``, point ``structure/<name>``): its numeric
+    metrics, the edge list as a table, the DAG figure and the edge list's CSV."""
+    uri, artifacts = track.configured_store(cfg.tracking)
+    folder = exp.structure_dir(name)
+    values = {k: v for k, v in metrics.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    files = [(folder / f, "") for f in STRUCTURE_FILES if f != "metrics.json"]
+    return track.log_point(cfg.exp_name, f"structure/{name}", track.run_params(cfg, exp, "learn_structure"), values,
+                           {"edges": edges}, files, uri=uri, artifact_location=artifacts, role="structure",
+                           variant=exp.variant("learn_structure"))

@@ -17,4 +17,7 @@ Public API, by module (each module's docstring has the details):
   ``effect_view`` (``inputs.vanished_effect``), ``read_inputs`` (read, then the effect view).
 - ``aff.learn.stages``: the four stage functions the Hydra apps call (where they write:
   ``aff.paths``).
+- ``aff.learn.nodes``, ``aff.learn.factored``, ``aff.learn.structure``: the factored
+  network (the object and the effect split into named discrete nodes), its node table, and
+  structure learning over any table of discrete nodes (``fixed``, ``hill_climb``, ``pc``).
 """

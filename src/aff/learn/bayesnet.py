@@ -51,7 +51,8 @@ _AXIS = {v: i for i, v in enumerate(VARIABLES)}
 
 
 @contextlib.contextmanager
-def _quiet_pgmpy():
+def quiet_pgmpy():
+    """pgmpy logging only warnings (it logs its data-type guess at INFO on every fit)."""
     logger = logging.getLogger("pgmpy")
     level = logger.level
     logger.setLevel(logging.WARNING)
@@ -94,7 +95,7 @@ class AffordanceNetwork:
             raise ValueError("network training data is empty")
         data = pd.DataFrame({v: self._states(v, df[v].to_numpy()) for v in VARIABLES})
         model = DiscreteBayesianNetwork([("object", "effect"), ("action", "effect")])
-        with _quiet_pgmpy():  # it logs its data-type guess at INFO on every fit
+        with quiet_pgmpy():  # it logs its data-type guess at INFO on every fit
             model.fit(data, estimator=self._pgmpy_estimator())
         tables = {}
         for cpd in model.get_cpds():
@@ -108,17 +109,8 @@ class AffordanceNetwork:
         return self
 
     def _pgmpy_estimator(self):
-        from pgmpy.parameter_estimator import DiscreteBayesianEstimator, DiscreteMLE
-
-        if self.estimator == "mle":
-            return DiscreteMLE(state_names=self.state_names())
-        if self.prior_type not in PRIOR_TYPES:
-            raise ValueError(f"prior_type {self.prior_type!r} unknown; expected one of {list(PRIOR_TYPES)}")
-        if self.prior_type == "dirichlet":
-            return DiscreteBayesianEstimator(state_names=self.state_names(), prior_type="dirichlet",
-                                             pseudo_counts=self.pseudo_count)
-        return DiscreteBayesianEstimator(state_names=self.state_names(), prior_type=self.prior_type,
-                                         equivalent_sample_size=self.equivalent_sample_size)
+        return parameter_estimator(self.state_names(), self.estimator, self.prior_type, self.equivalent_sample_size,
+                                   self.pseudo_count)
 
     # ---------------------------------------------------------------- inference
     def joint(self) -> np.ndarray:
@@ -241,6 +233,22 @@ class AffordanceNetwork:
         if net.p_effect_.shape != expected:
             raise ValueError(f"{path}: p(effect|object,action) has shape {net.p_effect_.shape}, expected {expected}")
         return net
+
+
+def parameter_estimator(state_names: Mapping[str, list], estimator: str = "bayes", prior_type: str = "BDeu",
+                        equivalent_sample_size: float = 5.0, pseudo_count: float = 1.0):
+    """The pgmpy parameter estimator of the ``bn`` keys, every state of ``state_names`` declared."""
+    from pgmpy.parameter_estimator import DiscreteBayesianEstimator, DiscreteMLE
+
+    state_names = dict(state_names)
+    if estimator == "mle":
+        return DiscreteMLE(state_names=state_names)
+    if prior_type not in PRIOR_TYPES:
+        raise ValueError(f"prior_type {prior_type!r} unknown; expected one of {list(PRIOR_TYPES)}")
+    if prior_type == "dirichlet":
+        return DiscreteBayesianEstimator(state_names=state_names, prior_type="dirichlet", pseudo_counts=pseudo_count)
+    return DiscreteBayesianEstimator(state_names=state_names, prior_type=prior_type,
+                                     equivalent_sample_size=equivalent_sample_size)
 
 
 def effect_table(network, n_objects: int, n_actions: int) -> np.ndarray:
