@@ -95,9 +95,9 @@ MEM_MB = {  # measured peak (MB) in brackets, paper scale, 2026-12-13
     "summarize": 290,          # 248
     "oracle": 300,             # 259
     "plan": 770,               # 673
-    "factor_nodes": 700,       # not yet measured at paper scale
-    "learn_structure": 700,    # not yet measured at paper scale
-    "compare_structures": 300,  # not yet measured at paper scale
+    "factor_nodes": 420,       # 363
+    "learn_structure": 670,    # 583
+    "compare_structures": 270,  # 234
 }
 # BLAS, OpenMP (scikit-learn's K-means) and torch (aff.apps.stage_app) each start one
 # thread per core unless told; a job gets exactly the `threads:` its rule declares.

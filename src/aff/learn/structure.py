@@ -254,6 +254,8 @@ def evaluate(structure: str, table: pd.DataFrame, roles: Mapping[str, str], card
              search: Mapping, bn: Mapping) -> tuple[Network, dict]:
     """Learn ``structure`` on the train rows of ``table`` (its ``split`` column), fit its
     CPTs there, and measure it on the test rows: (network, metrics)."""
+    import pgmpy.causal_discovery  # noqa: F401  (about 2 s of imports: before the clock starts)
+
     train = table[table["split"] == "train"]
     test = table[table["split"] == "test"]
     start = time.perf_counter()
