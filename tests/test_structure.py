@@ -70,6 +70,15 @@ def test_hill_climb_with_bic_recovers_the_skeleton_of_a_known_graph(samples):
     assert imposed == 0
 
 
+@pytest.mark.parametrize("score", ["k2", "bdeu"])
+def test_the_other_scores_search_too(samples, score):
+    edges, _ = learn_edges(samples, "hill_climb", roles_all_effect(), CARD, search(score=score))
+    assert nx.is_directed_acyclic_graph(nx.DiGraph(edges))
+    # K2 is no score-equivalent score: from the empty graph its climb lands in a poorer optimum
+    # here (7 of the 8 true edges and 5 extra), so only the true edges are asked for
+    assert len(skeleton(TRUE_EDGES) & skeleton(edges)) >= 7
+
+
 def test_a_skeleton_check_that_cannot_fail_would_be_caught(samples):
     # half the data's edges black-listed both ways: the skeleton must then be wrong
     black = [list(e) for a, b in TRUE_EDGES[:4] for e in ((a, b), (b, a))]
