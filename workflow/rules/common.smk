@@ -16,7 +16,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 
 import aff.config
-from aff import paths, variants
+from aff import paths, schema, variants
 from aff.study.design import load_study, study_dir, study_runs
 
 EXPERIMENT = config["experiment"]
@@ -95,6 +95,9 @@ MEM_MB = {  # measured peak (MB) in brackets, paper scale, 2026-12-13
     "summarize": 290,          # 248
     "oracle": 300,             # 259
     "plan": 770,               # 673
+    "factor_nodes": 420,       # 363
+    "learn_structure": 670,    # 583
+    "compare_structures": 270,  # 234
 }
 # BLAS, OpenMP (scikit-learn's K-means) and torch (aff.apps.stage_app) each start one
 # thread per core unless told; a job gets exactly the `threads:` its rule declares.
@@ -203,6 +206,12 @@ POINT_REPORT = {  # what a reader sees of every sweep point
 }
 
 
+STRUCTURE_REPORT = {  # what a reader sees of every structure
+    "edges.csv": ("structure_edges", "Structure learning", "Edge lists"),
+    "dag.png": ("structure_dag", "Structure learning", "DAGs"),
+}
+
+
 # --- what the rules read: input functions of the job's wildcards ---------------------
 
 def learn_point_inputs(wildcards):
@@ -231,6 +240,11 @@ def plan_inputs(wildcards):
 
 
 
+def structure_inputs(wildcards):
+    o = owner("learn_structure", wildcards)
+    return [o.paths.nodes, o.paths.node_states, *([o.paths.store] if o.cfg.tracking.enabled else [])]
+
+
 def study_members():
     """(variant, seed, metrics.json, closed_loop.csv or None) of every run at every point."""
     rows = []
@@ -252,4 +266,4 @@ def final_targets():
     # summarize's outputs by name, not only report.md: a results folder from before an output
     # was added gets it on a plain rerun (Snakemake reruns a job for a missing output it is asked for)
     return [p.scene_figure, *p.feature_figures, p.summary, *p.sweep_heatmaps, p.software, p.report,
-            p.planning_report]
+            p.planning_report, p.structure_report]
