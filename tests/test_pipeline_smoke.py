@@ -254,7 +254,7 @@ EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 1, "feature_figures
                              "summarize": 1, "all": 1}),
     (["plan.episodes=2"], {"oracle": 1, "plan": 1, "summarize": 1, "all": 1}),
     (["plan.models=[conditioned]"], {"plan": 1, "summarize": 1, "all": 1}),  # the oracle needs no model
-    (["bn.search.score=k2"], {"learn_structure": 3, "compare_structures": 1, "all": 1}),  # the sweep's network stays
+    (["bn.search.score=k2"], {"learn_structure": 3, "compare_structures": 1, "summarize": 1, "all": 1}),  # the sweep's network stays
     (["sim.camera.noise_variance_cm2=0.3"], EVERYTHING),
     (["sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001"], {}),  # runtime knobs
 ])

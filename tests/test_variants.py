@@ -25,7 +25,7 @@ def moved(*overrides):
     (("plan.episodes=10",), {"oracle", "plan", "summarize"}),
     (("plan.models=[conditioned]",), {"plan", "summarize"}),  # the oracle needs no model
     (("eval.curve_points=11",), {"evaluate_point", "summarize"}),
-    (("bn.search.score=k2",), {"learn_structure", "compare_structures"}),  # the sweep's network stays
+    (("bn.search.score=k2",), {"learn_structure", "compare_structures", "summarize"}),  # the sweep's network stays
     (("bn.structure=pc",), set()),  # a job's wildcard
     (("ablation=shape",), {"learn_autoencoder", "learn_svm", "learn_point", "evaluate_point", "plan", "summarize"}),
     (("ablation=no_shape",), {"learn_effects", "learn_svm", "learn_point", "evaluate_point", "plan", "summarize"}),

@@ -59,7 +59,7 @@ STAGES: dict[str, dict[str, tuple[str, ...]]] = {
     "plan": {"reads": ("seed", "inputs", "plan", "sim", "perception", "tracking"), "wildcards": (),
              "upstream": ("learn_point", "learn_svm", "oracle")},
     "summarize": {"reads": ("sweep", "eval", "svm", "tracking"), "wildcards": (),
-                  "upstream": ("evaluate_point", "plan")},
+                  "upstream": ("evaluate_point", "plan", "compare_structures")},
     "factor_nodes": {"reads": ("bn.nodes", "cluster.n_init", "cluster.max_iter", "cluster.seed"), "wildcards": (),
                      "upstream": ("featurize",)},
     "learn_structure": {"reads": ("bn.structure", "bn.search", *NETWORK_KEYS, "tracking"),

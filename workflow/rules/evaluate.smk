@@ -50,7 +50,7 @@ rule summarize:
     """The sweep summary and its heat maps, the parent MLflow run and report.md beside the paper's numbers."""
     input:
         from_owner("summarize", lambda o: [*[o.paths.point(k, b).metrics for k, b in grid(o)],
-                                           o.paths.planning_report]),
+                                           o.paths.planning_report, o.paths.structure_report]),
     output:
         report(PAT.summary, caption="../report/sweep_summary.rst", category="Sweep", subcategory="Summary"),
         [report(PAT.sweep_heatmap(metric), caption="../report/sweep_heatmap.rst", category="Sweep",

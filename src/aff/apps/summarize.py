@@ -33,9 +33,10 @@ def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     write_text(summary.to_csv(index=False), exp.summary)
     heatmaps = sweep_heatmaps(summary, reference, exp)
     write_text(pd.DataFrame(environment(), columns=["software", "version"]).to_csv(index=False), exp.software)
-    planning = exp.planning_report
+    planning, structure = exp.planning_report, exp.structure_report
     report = build_report(cfg.exp_name, exp, reference, summary, aff.config.to_container(cfg)["svm"],
-                          planning.read_text() if planning.is_file() else None)
+                          planning.read_text() if planning.is_file() else None,
+                          structure.read_text() if structure.is_file() else None)
     if cfg.tracking.enabled:
         # the report goes to MLflow before it is written in place: report.md means "all done"
         with tempfile.TemporaryDirectory() as tmp:

@@ -152,9 +152,10 @@ def _link(path: Path, exp: ExperimentPaths) -> str:
 
 
 def build_report(exp_name: str, exp: ExperimentPaths, reference: tuple[int, int], summary: pd.DataFrame,
-                 svm_settings: Mapping, planning: str | None = None) -> str:
+                 svm_settings: Mapping, planning: str | None = None, structure: str | None = None) -> str:
     """The report's markdown; ``svm_settings`` is the ``svm`` config group the SVMs were fitted with,
-    ``planning`` the planning stage's markdown section (``planning/planning.md``) if it ran."""
+    ``planning`` the planning stage's markdown section (``planning/planning.md``) and ``structure``
+    the structure comparison's (``structure/structure.md``), each if it ran."""
     k, b = reference
     point_dir = exp.point(k, b).evaluated_dir
     t = read_tables(point_dir)
@@ -197,6 +198,9 @@ def build_report(exp_name: str, exp: ExperimentPaths, reference: tuple[int, int]
         # planning.md brings its own "## Planning ..." heading
         planning.strip() if planning else "## Planning with the learned affordances\n\n"
         "The planning stage has not run (python -m aff.apps.plan).", "",
+        # structure.md brings its own "## Structure learning" heading
+        structure.strip() if structure else "## Structure learning\n\n"
+        "The structure stages have not run (python -m aff.apps.compare_structures).", "",
         "## Figures",
         "", f"- [one interaction: the scene and its range images]({_link(exp.scene_figure, exp)})",
         f"- [Fig. 4: one cylinder's features]({_link(exp.feature_figures[0], exp)}), "
