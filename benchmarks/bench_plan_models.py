@@ -11,6 +11,8 @@ scenes with, cumulatively:
 - ``paper, most likely``: the same model, the action sequence most likely to succeed;
 - ``conditioned, most probable``: per (object category, action, effect) mean effects, the
   category kept along the path, the seen table's edge, most probable branch sequence;
+- ``conditioned, table's edge``: the conditioned planner, but a fall predicted at the
+  perception workspace's edge instead of where objects were seen;
 - ``conditioned``: that model and the sequence most likely to succeed (``plan.models``' own).
 
 Prints the success rate per goal, with the fixed policy and the oracle from ``oracle.csv``.
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import replace
 
 import pandas as pd
 
@@ -48,8 +51,14 @@ def main(argv: list[str]) -> None:
     def most_probable(m, goal, origin, start, depth):
         return best_first(m, goal, origin, start, depth, plan.threshold)
 
+    ws = cfg.perception.workspace
+    table = {k: float(ws[k]) for k in ("x_min", "x_max", "y_min", "y_max")}
+    c = models["conditioned"]
+    models["table's edge"] = replace(c, network_model=replace(c.network_model, extent=table),
+                                     svm_model=replace(c.svm_model, extent=table))
     variants = {"paper": ("paper", most_probable), "paper, most likely": ("paper", most_likely_to_succeed),
                 "conditioned, most probable": ("conditioned", most_probable),
+                "conditioned, table's edge": ("table's edge", most_likely_to_succeed),
                 "conditioned": ("conditioned", most_likely_to_succeed)}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models["paper"].layout, plan.visible_min)
     scene = Scene(cfg.sim, branching=True)
