@@ -63,7 +63,7 @@ class EpisodeResult:
     success: bool
     outcome: str  # one of OUTCOMES
     actions: tuple[str, ...]  # executed
-    plan_probability: float  # probability of the first plan (NaN for random / no plan)
+    plan_probability: float  # the first plan's probability (paper: of its branch sequence; conditioned: of success); NaN without a plan
     predicted_success: float  # its open-loop success probability under the network (NaN likewise)
     replans: int
     final_pose: tuple[float, ...]
