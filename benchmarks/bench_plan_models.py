@@ -28,25 +28,20 @@ import pandas as pd
 
 from aff.config import compose, validate
 from aff.paths import ExperimentPaths
-from aff.plan.closed_loop import perceiver, run_episode
+from aff.plan.closed_loop import PlanningWorld, run_episode
 from aff.plan.goals import make_goals
-from aff.plan.learned import load_learned
+from aff.plan.learned import load_point
 from aff.plan.scenes import episode_scenes
 from aff.plan.search import best_first, most_likely_to_succeed
 
 
 def main(argv: list[str]) -> None:
-    from aff.perception.object_features import ObjectFeaturizer
-    from aff.perception.params import PerceptionParams
-    from aff.sim.world import Scene
-
     overrides = [a for a in argv if "=" in a and not a.startswith("experiment=")]
     experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
     cfg = validate(compose(experiment, overrides))
     plan, exp = cfg.plan, ExperimentPaths.from_config(cfg)
-    models = {name: load_learned(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs, name,
-                                 plan.min_branch_count, plan.visible_min)
-              for name in ("paper", "conditioned")}
+    point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    models = {name: point.one_step(name, plan.min_branch_count, plan.visible_min) for name in ("paper", "conditioned")}
 
     def most_probable(m, goal, origin, start, depth):
         return best_first(m, goal, origin, start, depth, plan.threshold)
@@ -61,24 +56,19 @@ def main(argv: list[str]) -> None:
                 "conditioned, table's edge": ("table's edge", most_likely_to_succeed),
                 "conditioned": ("conditioned", most_likely_to_succeed)}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models["paper"].layout, plan.visible_min)
-    scene = Scene(cfg.sim, branching=True)
-    featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
     rows, t0 = [], time.perf_counter()
-    try:
+    with PlanningWorld(cfg) as world:
         for spec in episode_scenes(cfg.seed, len(goals), plan.episodes, cfg.sim.objects):
             goal = goals[spec.goal_index]
             for variant, (name, search) in variants.items():
                 for kind in ("network", "svm"):
-                    noise = spec.scene_rng()
-                    scene.reset(spec.object_type, noise)
                     m = models[name]
-                    result = run_episode(scene, perceiver(scene, featurize, noise), goal, kind,
-                                         getattr(m, f"{kind}_model"), m.network_model, plan.depth, search,
-                                         plan.replan, m.network_model.actions, spec.action_rng())
+                    perceive, _ = world.start(spec)
+                    result = run_episode(world.scene, perceive, goal, kind, getattr(m, f"{kind}_model"),
+                                         m.network_model, plan.depth, search, plan.replan, m.network_model.actions,
+                                         spec.action_rng())
                     if result.outcome != "unseen":
                         rows.append(dict(goal=str(goal), policy=f"{kind}: {variant}", success=result.success))
-    finally:
-        scene.close()
     oracle = pd.read_csv(exp.oracle)
     oracle = oracle[oracle["outcome"] != "unseen"]
     table = pd.concat([pd.DataFrame(rows), oracle[["goal", "policy", "success"]]])

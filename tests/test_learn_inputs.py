@@ -184,7 +184,7 @@ def test_saved_models_keep_object_set_and_standardize(ablated):
 
 
 def test_effect_categories_and_planning_read_the_views(ablated):
-    from aff.plan.learned import load_learned, object_categorizer
+    from aff.plan.learned import load_point, object_categorizer
 
     cfg, exp = ablated
     df = read_inputs(exp.features, cfg.inputs)
@@ -194,7 +194,7 @@ def test_effect_categories_and_planning_read_the_views(ablated):
     states = df[columns("init")].to_numpy()
     learned = pd.read_parquet(exp.point(4, 3).categories)["object_category"].to_numpy()
     assert (object_categorizer(exp, 4, 3, "pca", "shape")(states) == learned).all()
-    models = load_learned(exp, 4, 3, "pca", cfg.inputs)
+    models = load_point(exp, 4, 3, "pca", cfg.inputs).one_step()
     assert (models.network_model.categorize(states) == learned).all()
     gone_category = effects[gone][0]
     proba, children = models.svm_model.branches(states[:3])
@@ -202,7 +202,7 @@ def test_effect_categories_and_planning_read_the_views(ablated):
     # the vanished category's prototype zeroes nothing but the visibility: 1 - 1 = 0 from a visible start
     np.testing.assert_array_equal(children[:, :, gone_category, 1:], np.broadcast_to(states[:3, None, 1:], (3, 4, states.shape[1] - 1)))
     with pytest.raises(ConfigError, match="inputs.object_set"):
-        load_learned(exp, 4, 3, "pca", OmegaConf.merge(cfg.inputs, {"object_set": "all"}))
+        load_point(exp, 4, 3, "pca", OmegaConf.merge(cfg.inputs, {"object_set": "all"}))
 
 
 ABLATIONS = {

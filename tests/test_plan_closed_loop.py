@@ -7,7 +7,7 @@ import pytest
 from aff.config import compose
 from aff.data.features import feature_names
 from aff.data.shards import ACTIONS
-from aff.plan.closed_loop import OUTCOMES, perceiver, run_episode
+from aff.plan.closed_loop import OUTCOMES, PlanningWorld, perceiver, run_episode
 from aff.plan.goals import FeatureLayout, Goal
 from aff.plan.model import NetworkModel
 from aff.plan.search import planner
@@ -35,14 +35,8 @@ MODEL = NetworkModel(TABLE, lambda states: np.zeros(len(states), dtype=int), PRO
 
 @pytest.fixture(scope="module")
 def world():
-    from aff.perception.object_features import ObjectFeaturizer
-    from aff.perception.params import PerceptionParams
-    from aff.sim.world import Scene
-
-    cfg = compose("smoke")
-    scene = Scene(cfg.sim, branching=True)
-    yield scene, ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
-    scene.close()
+    with PlanningWorld(compose("smoke")) as planning:
+        yield planning.scene, planning.featurize
 
 
 def _episode(world, goal, policy, seed, object_type="box_small", depth=2):

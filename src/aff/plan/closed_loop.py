@@ -58,6 +58,33 @@ def perceiver(scene, featurize: Callable[[np.ndarray], np.ndarray],
     return perceive
 
 
+class PlanningWorld:
+    """The closed loop's simulator and perception, shared by the policies, the fixed policy and
+    the oracle: a ``Scene(branching=True)`` of ``cfg.sim`` (the oracle's physics, see
+    ``aff.plan.oracle``) and perception's featuriser. A context manager; it closes the scene."""
+
+    def __init__(self, cfg):
+        from aff.perception.object_features import ObjectFeaturizer
+        from aff.perception.params import PerceptionParams
+        from aff.sim.world import Scene
+
+        self.scene = Scene(cfg.sim, branching=True)
+        self.featurize = ObjectFeaturizer(self.scene.camera.model, PerceptionParams.from_config(cfg.perception))
+
+    def start(self, spec: EpisodeScene) -> tuple[Callable[[], np.ndarray], np.random.Generator]:
+        """Reset the scene to episode ``spec`` from its seeds; its perceiver and the camera-noise
+        generator (fresh: every start replays the same placement and noise)."""
+        noise = spec.scene_rng()
+        self.scene.reset(spec.object_type, noise)
+        return perceiver(self.scene, self.featurize, noise), noise
+
+    def __enter__(self) -> "PlanningWorld":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.scene.close()
+
+
 @dataclass(frozen=True)
 class EpisodeResult:
     success: bool

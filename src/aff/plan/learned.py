@@ -6,13 +6,15 @@ network, and the SVM effect predictor of [29] (baseline ``effect_from_object_act
 Each branch's effect vector (``aff.plan.model``) is a mean 43-d effect on the train split,
 read through ``inputs.vanished_effect``. States stay 43-d: the object-space models apply
 ``inputs.object_set`` themselves, and ``svm_predict`` applies it to the SVM's inputs.
-Models fitted on other ``inputs`` than the config's are refused (ConfigError).
+Models fitted on other ``inputs`` than the config's are refused (ConfigError). ``load_point``
+reads all of it once; ``LearnedPoint.one_step`` builds each one-step model (``plan.models``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import pandas as pd
@@ -75,13 +77,57 @@ def object_categorizer(exp: ExperimentPaths, object_k: int, bottleneck: int, spa
     return categorize
 
 
-def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, inputs, model: str = "paper",
-                 min_branch_count: int = 1, visible_min: float = 0.5) -> LearnedModels:
-    """The point's models for the planner; ``inputs`` is the config's inputs section, ``model``
-    one of ``aff.schema.PLAN_MODELS``; ``conditioned`` also reads ``min_branch_count`` and
-    ``visible_min`` (``aff.plan.model.InView``, over the train split's ``seen_extent``)."""
-    if model not in PLAN_MODELS:
-        raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
+@dataclass
+class LearnedPoint:
+    """What one sweep point learned, loaded once; ``one_step`` builds each one-step model of it."""
+
+    network: AffordanceNetwork
+    layout: FeatureLayout
+    features: pd.DataFrame  # the learning columns of features.parquet
+    effect_labels: np.ndarray  # effect category of every row of ``features``
+    object_categories: Path  # the point's categories.parquet (read by the conditioned model)
+    categorize: Callable[[np.ndarray], np.ndarray]
+    svm_predict: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    object_k: int
+
+    def one_step(self, model: str = "paper", min_branch_count: int = 1, visible_min: float = 0.5) -> LearnedModels:
+        """The network and SVM one-step models of ``model`` (one of ``aff.schema.PLAN_MODELS``);
+        ``conditioned`` also reads ``min_branch_count`` and ``visible_min`` (``aff.plan.model.InView``,
+        over the train split's ``seen_extent``)."""
+        if model not in PLAN_MODELS:
+            raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
+        df, names = self.features, self.layout.names
+        n_effects = self.network.cardinality["effect"]
+        train = train_mask(df)
+        train_effects = df.loc[train, effect_columns(df)].to_numpy(dtype=np.float64)
+        train_labels = self.effect_labels[train]
+        if model == "paper":
+            effects = effect_prototypes(train_effects, train_labels, n_effects)
+        else:
+            objects = (pd.read_parquet(_require_file(self.object_categories, "learn_point"))
+                       .set_index("interaction_id")["object_category"].reindex(df["interaction_id"]))
+            if objects.isna().any():
+                raise ValueError(f"{self.object_categories}: no object category for some interactions; "
+                                 "rerun learn_point")
+            effects = conditioned_effects(train_effects, train_labels, objects.to_numpy(dtype=np.int64)[train],
+                                          action_index(df)[train], self.object_k, len(ACTIONS), n_effects,
+                                          min_branch_count)
+        keep = model == "conditioned"
+        network_model = NetworkModel.from_network(self.network, self.object_k, self.categorize, effects, ACTIONS, keep)
+        svm_model = DeterministicModel(self.svm_predict, effects, ACTIONS, self.categorize, keep)
+        if model == "conditioned":
+            # learning reads init and effect columns: final = init + effect (the vanished-effect
+            # views change only the rows whose object vanished, which seen_extent leaves out)
+            init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
+            final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
+            extent = seen_extent(init, final, self.layout, visible_min)
+            network_model, svm_model = (InView(m, self.layout, extent, visible_min) for m in (network_model, svm_model))
+        return LearnedModels(network=self.network, network_model=network_model, svm_model=svm_model,
+                             layout=self.layout, features=df)
+
+
+def load_point(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, inputs) -> LearnedPoint:
+    """The sweep point's learned models for the planner; ``inputs`` is the config's inputs section."""
     features = exp.features
     df = read_inputs(features, inputs)
     names = tuple(c.removeprefix("init_") for c in object_columns(df))
@@ -93,21 +139,6 @@ def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: st
                          "rerun the effects stage")
     point = exp.point(object_k, bottleneck)
     network = AffordanceNetwork.load(_require_file(point.network, "learn_point"))
-    n_effects = network.cardinality["effect"]
-    train = train_mask(df)
-    train_effects = df.loc[train, effect_columns(df)].to_numpy(dtype=np.float64)
-    train_labels = labels.to_numpy(dtype=np.int64)[train]
-    if model == "paper":
-        effects = effect_prototypes(train_effects, train_labels, n_effects)
-    else:
-        objects = (pd.read_parquet(_require_file(point.categories, "learn_point"))
-                   .set_index("interaction_id")["object_category"].reindex(df["interaction_id"]))
-        if objects.isna().any():
-            raise ValueError(f"{point.categories}: no object category for some interactions of {features}; "
-                             "rerun learn_point")
-        effects = conditioned_effects(train_effects, train_labels, objects.to_numpy(dtype=np.int64)[train],
-                                      action_index(df)[train], object_k, len(ACTIONS), n_effects,
-                                      min_branch_count)
     categorize = object_categorizer(exp, object_k, bottleneck, space, inputs["object_set"])
     svm = load_baseline(_require_file(exp.shared_svm(SVM_BASELINE), "learn_svm"), inputs)
     one_hot = np.eye(len(ACTIONS))
@@ -117,16 +148,6 @@ def load_learned(exp: ExperimentPaths, object_k: int, bottleneck: int, space: st
         # the baseline's inputs: object features of inputs.object_set, then the one-hot action (aff.learn.svm)
         return svm.predict(np.hstack([object_state_view(states, object_set), one_hot[actions]]))
 
-    layout = FeatureLayout(names)
-    keep = model == "conditioned"
-    network_model = NetworkModel.from_network(network, object_k, categorize, effects, ACTIONS, keep)
-    svm_model = DeterministicModel(svm_predict, effects, ACTIONS, categorize, keep)
-    if model == "conditioned":
-        # learning reads init and effect columns: final = init + effect (the vanished-effect
-        # views change only the rows whose object vanished, which seen_extent leaves out)
-        init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
-        extent = seen_extent(init, init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64),
-                             layout, visible_min)
-        network_model, svm_model = (InView(m, layout, extent, visible_min) for m in (network_model, svm_model))
-    return LearnedModels(network=network, network_model=network_model, svm_model=svm_model, layout=layout,
-                         features=df)
+    return LearnedPoint(network=network, layout=FeatureLayout(names), features=df,
+                        effect_labels=labels.to_numpy(dtype=np.int64), object_categories=point.categories,
+                        categorize=categorize, svm_predict=svm_predict, object_k=object_k)

@@ -9,8 +9,9 @@ policy's episode ends there too. Each branch continues from a snapshot of the wo
 the camera-noise generator, which is bit-identical to replaying its prefix from the seeds
 (tests/test_sim_sequences.py); so every policy's episode is one of the oracle's branches, and
 no policy can succeed where the oracle fails (``aff.plan.report`` checks). That needs the same
-physics in the oracle and the closed loop: both run a ``Scene(branching=True)``, whose parked
-arm never sleeps (the dataset's does, which changes outcomes by solver noise only).
+physics in the oracle and the closed loop: both run in a ``PlanningWorld``, whose
+``Scene(branching=True)`` has a parked arm that never sleeps (the dataset's does, which changes
+outcomes by solver noise only).
 
 The fixed policy repeats the action that matches the goal (``fixed_action``). Neither
 depends on the learned models, so the ``oracle`` stage runs once per scene set and the
@@ -30,7 +31,7 @@ from aff.data.atomic import write_text
 from aff.data.features import VISIBILITY_FEATURE, feature_names
 from aff.data.shards import ACTIONS
 from aff.paths import ExperimentPaths
-from aff.plan.closed_loop import EpisodeResult, episode_row, perceiver, run_episode
+from aff.plan.closed_loop import EpisodeResult, PlanningWorld, episode_row, run_episode
 from aff.plan.goals import FeatureLayout, Goal, make_goals
 from aff.plan.scenes import episode_scenes
 
@@ -89,31 +90,20 @@ def oracle_search(scene, perceive: Callable[[], np.ndarray], noise: np.random.Ge
 def run_oracle(cfg, exp: ExperimentPaths) -> None:
     """The oracle and the fixed policy on every closed-loop scene: ``exp.oracle``, one row per
     scene and policy in the columns of ``episodes.csv``, plus ``simulated`` (the oracle's cost)."""
-    from aff.perception.object_features import ObjectFeaturizer
-    from aff.perception.params import PerceptionParams
-    from aff.sim.world import Scene
-
     plan, sim = cfg.plan, cfg.sim
     layout = FeatureLayout(feature_names(cfg.perception.n_bins))
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, layout, plan.visible_min)
     scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, sim.objects)
-    scene = Scene(sim, branching=True)
-    featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
     rows = []
-    try:
+    with PlanningWorld(cfg) as world:
         for spec in tqdm(scenes, desc="oracle", file=sys.stderr):
             goal = goals[spec.goal_index]
-            noise = spec.scene_rng()
-            scene.reset(spec.object_type, noise)
-            start_pose = scene.object_pose()
-            result = run_episode(scene, perceiver(scene, featurize, noise), goal, "fixed", None, None, plan.depth,
-                                 None, False, ACTIONS, fixed=lambda origin: fixed_action(goal, origin, sim.table))
+            perceive, _ = world.start(spec)
+            start_pose = world.scene.object_pose()
+            result = run_episode(world.scene, perceive, goal, "fixed", None, None, plan.depth, None, False, ACTIONS,
+                                 fixed=lambda origin: fixed_action(goal, origin, sim.table))
             rows.append({**episode_row(goal, spec, "fixed", result, start_pose), "simulated": len(result.actions)})
-            noise = spec.scene_rng()
-            scene.reset(spec.object_type, noise)
-            result, simulated = oracle_search(scene, perceiver(scene, featurize, noise), noise, goal, ACTIONS,
-                                              plan.depth)
+            perceive, noise = world.start(spec)
+            result, simulated = oracle_search(world.scene, perceive, noise, goal, ACTIONS, plan.depth)
             rows.append({**episode_row(goal, spec, "oracle", result, start_pose), "simulated": simulated})
-    finally:
-        scene.close()
     write_text(pd.DataFrame(rows).to_csv(index=False), exp.oracle)

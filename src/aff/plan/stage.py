@@ -22,9 +22,9 @@ from tqdm import tqdm
 from aff.data.atomic import write_text
 from aff.data.features import VISIBILITY_FEATURE
 from aff.paths import ExperimentPaths
-from aff.plan.closed_loop import PLANNERS, episode_row, perceiver, policy_name, run_episode
+from aff.plan.closed_loop import PLANNERS, PlanningWorld, episode_row, policy_name, run_episode
 from aff.plan.goals import make_goals
-from aff.plan.learned import LearnedModels, load_learned
+from aff.plan.learned import LearnedModels, load_point
 from aff.plan.report import closed_loop_summary, log_to_mlflow, markdown
 from aff.plan.scenes import PLAN_STREAM, episode_scenes
 from aff.plan.search import NoPlanFound, best_first, exhaustive, planner, success_probability
@@ -82,33 +82,24 @@ def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_st
 def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
     """``cfg.plan.episodes`` fresh scenes per goal (``aff.plan.scenes``), each run by the
     planners with every one-step model, then the random policy."""
-    from aff.perception.object_features import ObjectFeaturizer
-    from aff.perception.params import PerceptionParams
-    from aff.sim.world import Scene
-
-    plan, sim = cfg.plan, cfg.sim
-    scene = Scene(sim, branching=True)  # the oracle's physics: see aff.plan.oracle
-    featurize = ObjectFeaturizer(scene.camera.model, PerceptionParams.from_config(cfg.perception))
+    plan = cfg.plan
     actions = next(iter(models.values())).network_model.actions
     # (policy, its one-step model, the network model that scores its first plan)
     policies = [(policy_name(kind, name), getattr(m, f"{kind}_model"), m.network_model, planner(name, plan.threshold))
                 for name, m in models.items() for kind in PLANNERS] + [("random", None, None, None)]
     rows = []
-    try:
-        scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, sim.objects)
-        with tqdm(total=len(scenes) * len(policies), desc="closed loop", file=sys.stderr) as progress:
-            for spec in scenes:
-                goal = goals[spec.goal_index]
-                for policy, model, judge, search in policies:
-                    noise = spec.scene_rng()  # the same scene, placement and noise for every policy
-                    scene.reset(spec.object_type, noise)
-                    start_pose = scene.object_pose()
-                    result = run_episode(scene, perceiver(scene, featurize, noise), goal, policy, model, judge,
-                                         plan.depth, search, plan.replan, actions, spec.action_rng())
-                    rows.append(episode_row(goal, spec, policy, result, start_pose))
-                    progress.update()
-    finally:
-        scene.close()
+    scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, cfg.sim.objects)
+    with PlanningWorld(cfg) as world, tqdm(total=len(scenes) * len(policies), desc="closed loop",
+                                           file=sys.stderr) as progress:
+        for spec in scenes:
+            goal = goals[spec.goal_index]
+            for policy, model, judge, search in policies:
+                perceive, _ = world.start(spec)  # the same scene, placement and noise for every policy
+                start_pose = world.scene.object_pose()
+                result = run_episode(world.scene, perceive, goal, policy, model, judge, plan.depth, search,
+                                     plan.replan, actions, spec.action_rng())
+                rows.append(episode_row(goal, spec, policy, result, start_pose))
+                progress.update()
     return pd.DataFrame(rows)
 
 
@@ -128,9 +119,8 @@ def run_planning(cfg, exp: ExperimentPaths) -> None:
     """The whole stage for the validated config ``cfg``; outputs in ``exp.planning_dir``, then
     MLflow (when ``tracking.enabled``)."""
     plan = cfg.plan
-    models = {name: load_learned(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs, name,
-                                 plan.min_branch_count, plan.visible_min)
-              for name in plan.models}
+    point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    models = {name: point.one_step(name, plan.min_branch_count, plan.visible_min) for name in plan.models}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, next(iter(models.values())).layout,
                        plan.visible_min)
     # the paper's claim about pruning, with the first model (the paper's by default)
