@@ -145,15 +145,17 @@ def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictCon
 def composed(experiment: str, overrides: tuple[str, ...] = ()) -> DictConfig:
     """``compose``, once per (experiment, overrides) in a process: the Snakefile and
     ``aff.variants`` compose the same configurations many times while planning a study.
-    The result is shared: read it, never change it."""
-    return compose(experiment, list(overrides))
+    The result is shared, so it is read-only: a change raises."""
+    cfg = compose(experiment, list(overrides))
+    OmegaConf.set_readonly(cfg, True)
+    return cfg
 
 
 def validate(cfg: DictConfig) -> DictConfig:
     """Check ``cfg`` against the schema and the cross-key rules; raise :class:`ConfigError`
     naming the first bad key, its value and what was expected."""
     try:
-        data = to_container(cfg)
+        data = _plain(cfg)
     except Exception as exc:  # an interpolation to a missing key, or a ??? left unset
         raise ConfigError(getattr(exc, "full_key", "?") or "?", None, f"a value ({exc})") from None
     try:
@@ -412,6 +414,21 @@ def to_container(cfg: DictConfig) -> dict:
     return data
 
 
+# id -> (config, its plain form) of read-only configs (``composed``): parsing the workflow
+# hashes the same few configurations once per stage and per job, and resolving one takes
+# about 30 ms. The config is held too, so that its id is never reused while cached.
+_PLAIN: dict[int, tuple[DictConfig, dict]] = {}
+
+
+def _plain(cfg: DictConfig) -> dict:
+    """``to_container(cfg)``, shared for a read-only config: read it, never change it."""
+    if not OmegaConf.is_readonly(cfg):
+        return to_container(cfg)
+    if id(cfg) not in _PLAIN:
+        _PLAIN[id(cfg)] = (cfg, to_container(cfg))
+    return _PLAIN[id(cfg)][1]
+
+
 def _select(data: dict, key: str) -> Any:
     """The value of a dotted key; None below a section that is null (``dataset`` of a simulated experiment)."""
     for part in key.split("."):
@@ -431,9 +448,9 @@ def _drop(data: dict, key: str) -> None:
 
 def covered(cfg: DictConfig | dict, keys: Iterable[str], without: Iterable[str] = ()) -> dict:
     """The values of ``keys`` (sections or dotted keys), less the runtime keys and ``without``."""
-    data = to_container(cfg) if isinstance(cfg, DictConfig) else json.loads(json.dumps(cfg, default=str))
+    data = _plain(cfg) if isinstance(cfg, DictConfig) else json.loads(json.dumps(cfg, default=str))
     if data.get("dataset") is not None:  # with its defaults: a key set to its default is the same config
-        data["dataset"] = _filled(data["dataset"])
+        data = {**data, "dataset": _filled(data["dataset"])}
     out: dict = {}
     for key in keys:
         node = out
