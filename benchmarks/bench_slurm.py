@@ -8,14 +8,16 @@ this machine's cores); both runs start from an empty folder and log to their own
     .venv/bin/python benchmarks/bench_slurm.py paper            # the paper experiment, both runs
     .venv/bin/python benchmarks/bench_slurm.py smoke --scratch /tmp/bench-slurm --keep
 
-Per SLURM job, from the Snakemake log (submission, "Finished jobid"), the job's SLURM log (when
-its inner Snakemake started and when it started the rule's command) and its benchmark file
-(the command's own seconds), all to the second:
+Per SLURM job (a group job of the profile's ``groups`` runs several rules, in order), from the
+Snakemake log (submission, "Finished jobid"), the job's SLURM log (when its inner Snakemake
+started and when it started the first command) and the benchmark files (the commands' own
+seconds), all to the second:
 
 - queued: submission until SLURM started the job (waiting for a free core, and sbatch);
 - start-up: the job's own Snakemake (the jobstep executor and its srun) parsing the workflow
-  until the rule's command starts;
-- detection: the command's end until the main Snakemake saw the job finished (status polling).
+  until the first command starts;
+- detection: the last command's end until the main Snakemake saw the job finished (status
+  polling; in a group job, also the later members' own start-up under srun).
 """
 
 from __future__ import annotations
@@ -56,23 +58,35 @@ def run(workdir: Path, *args: str, experiment: str) -> float:
     return wall
 
 
+# A job's block in a Snakemake log, on its own or indented below "Group job <name>":
+# (stamp, rule, outputs, jobid, benchmark file).
+_JOB_BLOCK = re.compile(_STAMP + r"\n *(?:local)?rule (\w+):\n(?: +.*\n)*? +output: (.+)\n(?: +.*\n)*? +jobid: (\d+)\n"
+                        r" +benchmark: (\S+)\n")
+
+
 def slurm_jobs(workdir: Path) -> pd.DataFrame:
-    """One row per SLURM job: rule, command seconds, and queued / start-up / detection seconds."""
+    """One row per SLURM job: its rules (a group job runs several, in order), their command
+    seconds together, and queued / start-up / detection seconds."""
     log = sorted((workdir / ".snakemake" / "log").glob("*.snakemake.log"))[-1].read_text()
-    submitted = re.findall(r"^Job (\d+) has been submitted with SLURM jobid (\d+) \(log: (.+)\)\.$", log, re.M)
+    submitted = re.findall(r"^Job \S+ has been submitted with SLURM jobid (\d+) \(log: (.+)\)\.$", log, re.M)
     finished = {job: _time(stamp) for stamp, job in re.findall(_STAMP + r"\nFinished jobid: (\d+) ", log)}
-    scheduled = {job: (_time(stamp), rule, bench) for stamp, rule, job, bench in re.findall(
-        _STAMP + r"\nrule (\w+):\n(?:    .*\n)*?    jobid: (\d+)\n    benchmark: (\S+)\n", log)}
+    planned = {(rule, outputs): (_time(stamp), job, bench)
+               for stamp, rule, outputs, job, bench in _JOB_BLOCK.findall(log)}
     rows = []
-    for job, _, slurm_log in submitted:
-        submit, rule, bench = scheduled[job]
+    for _, slurm_log in submitted:
         text = Path(slurm_log).read_text()
+        members = {(rule, outputs) for _, rule, outputs, _, _ in _JOB_BLOCK.findall(text)}
+        submit = min(planned[m][0] for m in members)
         began = datetime.strptime(re.search(r"Date: (\S+ \d\d:\d\d:\d\d)", text).group(1), "%Y-%m-%d %H:%M:%S")
-        command = _time(re.findall(_STAMP + r"\n(?:local)?rule ", text)[-1])  # the innermost Snakemake runs it
-        seconds = float(pd.read_csv(workdir / bench, sep="\t").iloc[-1]["s"])
-        rows.append({"rule": rule, "command_s": seconds, "queued_s": (began - submit).total_seconds(),
-                     "startup_s": (command - began).total_seconds(),
-                     "detection_s": (finished[job] - command).total_seconds() - seconds})
+        # the job's Snakemake hands each member to one of its own under srun (the jobstep
+        # executor); the first of those starts the first command after its parse
+        inner = text.split("SNAKEMAKE\n=========")[2]
+        command = min(_time(stamp) for stamp in re.findall(_STAMP + r"\n *(?:local)?rule ", inner))
+        seconds = sum(float(pd.read_csv(workdir / planned[m][2], sep="\t").iloc[-1]["s"]) for m in members)
+        done = max(finished[planned[m][1]] for m in members)
+        rows.append({"rules": "+".join(sorted({rule for rule, _ in members})), "command_s": seconds,
+                     "queued_s": (began - submit).total_seconds(), "startup_s": (command - began).total_seconds(),
+                     "detection_s": (done - command).total_seconds() - seconds})
     return pd.DataFrame(rows)
 
 
@@ -104,7 +118,7 @@ def main() -> None:
     mean = jobs[["command_s", "queued_s", "startup_s", "detection_s"]].mean()
     print("per SLURM job, mean seconds (median): " + ", ".join(
         f"{k.removesuffix('_s')} {mean[k]:.1f} ({jobs[k].median():.0f})" for k in mean.index))
-    print(jobs.groupby("rule").agg(jobs=("command_s", "size"), command_s=("command_s", "mean"),
+    print(jobs.groupby("rules").agg(jobs=("command_s", "size"), command_s=("command_s", "mean"),
                                    queued_s=("queued_s", "mean"), startup_s=("startup_s", "mean"),
                                    detection_s=("detection_s", "mean")).to_string(float_format=lambda v: f"{v:.1f}"))
     if not args.keep and args.scratch is None:

@@ -28,3 +28,13 @@ def _mlflow_store(tmp_path, monkeypatch):
     """Each test its own MLflow store (``aff.track.tracking_uri`` reads MLFLOW_TRACKING_URI when
     ``tracking.uri`` is unset; subprocesses inherit it). Tests that name a store keep theirs."""
     monkeypatch.setenv("MLFLOW_TRACKING_URI", _sqlite_uri(tmp_path))
+
+
+@pytest.fixture(scope="session")
+def smoke(tmp_path_factory):
+    """(folder, environment) of ``snakemake -j2 --config experiment=smoke``, interrupted mid-way
+    and resumed (``smoke_run.resumed_smoke_run``): read by the pipeline tests, and the local
+    reference of the SLURM run. Read it, never change it (``smoke_copy`` is a private copy)."""
+    from smoke_run import resumed_smoke_run
+
+    return resumed_smoke_run(tmp_path_factory.mktemp("pipeline"))

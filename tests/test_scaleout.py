@@ -63,18 +63,17 @@ def snakemake(workdir: Path, *args: str, env: dict, timeout_s: int = RUN_TIMEOUT
 
 
 @pytest.fixture(scope="module")
-def runs(slurm, server, tmp_path_factory):
+def runs(slurm, server, smoke, tmp_path_factory):
     """(SLURM run's folder, local run's folder, the local run's SQLite URI, when the SLURM run
-    began): one configuration, the SLURM run tracked on the server, the local one in SQLite."""
-    local, remote = tmp_path_factory.mktemp("local"), tmp_path_factory.mktemp("slurm")
-    sqlite = f"sqlite:///{local / 'mlflow.db'}"
-    done = snakemake(local, "-j2", "--config", "experiment=smoke", env={**os.environ, "MLFLOW_TRACKING_URI": sqlite})
-    assert done.returncode == 0, done.stderr[-4000:]
+    began): one configuration, the SLURM run tracked on the server; the local one is the suite's
+    ``-j2`` smoke run (conftest.py), tracked in SQLite."""
+    local, local_env = smoke
+    remote = tmp_path_factory.mktemp("slurm")
     began = int(time.time() * 1000)
     done = snakemake(remote, "--workflow-profile", str(SLURM_PROFILE), "--config", "experiment=smoke",
                      "overrides=[tracking=server]", env={**os.environ, "AFF_TRACKING_SERVER": server})
     assert done.returncode == 0, done.stderr[-4000:]
-    return remote, local, sqlite, began
+    return remote, local, local_env["MLFLOW_TRACKING_URI"], began
 
 
 def _main_log(workdir: Path) -> str:
@@ -83,19 +82,28 @@ def _main_log(workdir: Path) -> str:
     return logs[-1].read_text()
 
 
+def rule_jobs(log: str) -> set[tuple[str, str]]:
+    """(rule, outputs) of every job a Snakemake log shows, on its own or inside a group job
+    (whose members are indented below "Group job <name>")."""
+    return set(re.findall(r"^ *(?:local)?rule (\w+):\n(?: +.*\n)*? +output: (.+)$", log, re.M))
+
+
 def test_every_job_ran_as_a_slurm_job(runs):
     remote, *_ = runs
     log = _main_log(remote)
-    planned = {jobid: rule for rule, jobid in re.findall(r"^rule (\w+):\n(?:    .*\n)*?    jobid: (\d+)$", log, re.M)}
-    submitted = re.findall(r"^Job (\d+) has been submitted with SLURM jobid (\d+) \(log: (.+)\)\.$", log, re.M)
-    assert planned, log[-3000:]
-    assert sorted(job for job, _, _ in submitted) == sorted(planned), "jobs that SLURM never ran"
+    planned = rule_jobs(log)  # all of them but `all`, which has no output
+    submitted = re.findall(r"^Job (\S+) has been submitted with SLURM jobid (\d+) \(log: (.+)\)\.$", log, re.M)
+    assert planned and submitted, log[-3000:]
     slurm_ids = [slurm_id for _, slurm_id, _ in submitted]
-    assert len(set(slurm_ids)) == len(slurm_ids) == len(planned)
-    for job, slurm_id, slurm_log in submitted:
-        # the job's own SLURM log: the inner Snakemake ran exactly that rule
+    assert len(set(slurm_ids)) == len(slurm_ids)
+    ran = []  # the jobs each SLURM job's own log shows its inner Snakemake running
+    for _, slurm_id, slurm_log in submitted:
         assert Path(slurm_log).name == f"{slurm_id}.log"
-        assert f"rule {planned[job]}:" in Path(slurm_log).read_text(), slurm_log
+        ran.append(rule_jobs(Path(slurm_log).read_text()))
+        assert ran[-1], slurm_log
+    assert sum(len(jobs) for jobs in ran) == len(set().union(*ran)), "a job ran in two SLURM jobs"
+    assert set().union(*ran) == planned, "jobs that SLURM never ran"
+    assert len(submitted) < len(planned)  # the profile's groups: a shard's featurize rides in its simulate job
     assert "localrule all:" in log  # the only job that did not go to SLURM: it runs nothing
 
 

@@ -21,6 +21,16 @@ slurm-status-command: squeue
 slurm-init-seconds-before-status-checks: 5
 # The SLURM logs of successful jobs too (.snakemake/slurm_logs/): they name each job's id.
 slurm-keep-successful-logs: true
+# Each SLURM job costs about 5 s of start-up (its own Snakemake parses the workflow, twice)
+# and a status poll before its dependents start (README, "Speed on one node"). A job that
+# short-lived rides in the job it follows: a shard's featurize job (about 2 s) in its
+# simulate job, a sweep point's evaluation in its learn_point job. Each group is one chain
+# per shard or point, so it asks for the cores of one member, and members still run in order.
+groups:
+  - simulate=shard
+  - featurize=shard
+  - learn_point=point
+  - evaluate_point=point
 # NFS attribute caches may show a finished job's outputs late on the submitting host.
 latency-wait: 60
 default-resources:
