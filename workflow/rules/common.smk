@@ -16,6 +16,7 @@ from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
+import aff.code
 import aff.config
 import aff.preflight
 from aff import paths, schema, variants
@@ -191,8 +192,10 @@ def from_owner(stage, pick):
 
 def trigger(stage):
     """The rerun trigger of ``stage``'s jobs: a hash of exactly the config keys the stage
-    reads (aff.config.STAGES), less runtime knobs and the keys its wildcards carry."""
-    return lambda wildcards: aff.config.stage_hash(owner(stage, wildcards).cfg, stage)
+    reads (aff.config.STAGES), less runtime knobs and the keys its wildcards carry, and one of
+    the code its app runs (aff.code: Snakemake's own code trigger sees only the command)."""
+    return lambda wildcards: (f"{aff.config.stage_hash(owner(stage, wildcards).cfg, stage)}"
+                              f"-{aff.code.code_hash(stage)}")
 
 
 def overrides(stage):
