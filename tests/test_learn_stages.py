@@ -11,9 +11,9 @@ from aff import variants
 from aff.config import ConfigError, compose, provenance
 from aff.learn.autoencoder import AutoencoderEmbedding
 from aff.learn.bayesnet import AffordanceNetwork
-from aff.learn.inputs import FeaturesError, read_features
+from aff.learn.inputs import FeaturesError, read_features, read_inputs
 from aff.learn.stages import learn_autoencoder, learn_effects, learn_point, learn_svms
-from aff.learn.svm import load_baseline
+from aff.learn.svm import baseline_xy, load_baseline
 from aff.paths import CATEGORIES, EFFECT_CATEGORIES, LATENT, OBJECT_SPACE, SHARED_BASELINES, ExperimentPaths
 from synthetic_features import synthetic_features
 
@@ -52,6 +52,19 @@ def test_every_output_exists_and_categories_cover_every_row(run):
         assert load_baseline(exp.shared_svm(name)).classes_.size >= 2
     assert load_baseline(point.svm).classes_.tolist() == list(range(7))
     assert OmegaConf.load(point.config).config.cluster.object_k == 7
+
+
+def test_shared_svm_predictions_are_the_models_answers_for_the_test_rows(run, cfg):
+    """evaluate_point reads these instead of asking the shared models at every point."""
+    exp, features, _ = run
+    df = read_inputs(features, cfg.inputs)
+    test = df[df["split"] == "test"]
+    predicted = pd.read_parquet(exp.svm_predictions)
+    assert predicted["interaction_id"].tolist() == test["interaction_id"].tolist()
+    categories = pd.read_parquet(exp.effect_categories)
+    for name in SHARED_BASELINES:
+        X, _ = baseline_xy(name, test, categories, object_set=cfg.inputs.object_set)
+        np.testing.assert_array_equal(predicted[name], load_baseline(exp.shared_svm(name)).predict(X))
 
 
 def test_autoencoder_outputs(run):

@@ -33,6 +33,7 @@ FEATURES = "features.parquet"
 SHARD_FEATURES_DIR = "features"
 EFFECT_MODEL = "effect_kmeans.joblib"
 EFFECT_CATEGORIES = "effect_categories.parquet"
+SVM_PREDICTIONS = "test_predictions.parquet"
 AE_MODEL = "autoencoder.pt"
 AE_LOSS = "loss.csv"
 LATENT = "latent.parquet"
@@ -234,6 +235,9 @@ class ExperimentPaths:
     effect_model = _in("learn_effects", "effects", EFFECT_MODEL)
     effect_categories = _in("learn_effects", "effects", EFFECT_CATEGORIES)
     svm_dir = _in("learn_svm", "svm")
+    svm_predictions = _in("learn_svm", "svm", SVM_PREDICTIONS,
+                          doc="The shared baselines' predictions for the test rows, one column each: the same "
+                              "at every sweep point, so evaluate_point reads them instead of predicting.")
     summary = _in("summarize", SUMMARY)
     sweep_figures_dir = _in("summarize", SWEEP_FIGURES_DIR)
     software = _in("summarize", SOFTWARE)

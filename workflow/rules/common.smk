@@ -123,7 +123,7 @@ LONGEST_S = {  # paper scale, the fresh-clone run of 2026-12-14 (README, "Time o
     "feature_figures": 4,
     "learn_effects": 5,
     "learn_autoencoder": 78,
-    "learn_svm": 31,
+    "learn_svm": 41,           # 31 s in that run, plus about 10 s for its test-row predictions (once, not per point)
     "learn_point": 12,
     "track_init": 5,
     "evaluate_point": 24,
@@ -300,7 +300,7 @@ def evaluate_point_inputs(wildcards):
     o = owner("evaluate_point", wildcards)
     k, b = wildcards.object_k, wildcards.bottleneck
     return [o.paths.features, o.paths.effect_model, *o.paths.point(k, b).learned(),
-            *[o.paths.shared_svm(name) for name in paths.SHARED_BASELINES],
+            *[o.paths.shared_svm(name) for name in paths.SHARED_BASELINES], o.paths.svm_predictions,
             *([o.paths.latent(b)] if uses_autoencoder(o) else []),
             *([o.paths.store] if o.cfg.tracking.enabled else [])]
 

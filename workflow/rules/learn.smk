@@ -61,6 +61,7 @@ rule learn_svm:
         from_owner("learn_svm", lambda o: [o.paths.features, o.paths.effect_categories]),
     output:
         [PAT.shared_svm(name) for name in paths.SHARED_BASELINES],
+        PAT.svm_predictions,
     params:
         cfg=trigger("learn_svm"),
         overrides=overrides("learn_svm"),

@@ -1,7 +1,8 @@
 """Shared SVM baselines: ``python -m aff.apps.learn_svm experiment=smoke``.
 
 Reads ``<exp_dir>/features.parquet`` and ``<exp_dir>/effects/effect_categories.parquet``; writes
-``<exp_dir>/svm/svm_<name>.joblib`` for the four baselines that do not need object categories.
+``<exp_dir>/svm/svm_<name>.joblib`` for the four baselines that do not need object categories,
+and their predictions for the test rows, ``<exp_dir>/svm/test_predictions.parquet``.
 """
 
 from omegaconf import DictConfig

@@ -90,7 +90,7 @@ class PointInputs:
 
     def required(self) -> list[Path]:
         paths = [self.features, self.point.categories, self.point.object_model, self.point.network]
-        paths += [self.svm_path(name) for name in SVM_FOR.values()]
+        paths += [self.svm_path(name) for name in SVM_FOR.values()] + [self.exp.svm_predictions]
         paths.append(self.latent if self.space == "ae" else self.point.object_space)
         return paths
 
@@ -115,6 +115,17 @@ def _rows(inputs: PointInputs) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame
     categories = categories.drop(columns=["split"]).set_index("interaction_id").reindex(ids).reset_index()
     truth = truth.set_index("interaction_id").reindex(ids).reset_index()
     return features, categories, truth
+
+
+def _shared_predictions(inputs: PointInputs, test_features: pd.DataFrame) -> pd.DataFrame:
+    """learn_svm's predictions of the shared baselines for the test rows, in their order."""
+    path = inputs.exp.svm_predictions
+    predictions = pd.read_parquet(path)
+    if predictions["interaction_id"].tolist() != test_features["interaction_id"].tolist():
+        raise ValueError(f"{path}: not the test rows of {inputs.features}; rerun learn_svm")
+    for name in SHARED_BASELINES:
+        load_baseline(inputs.svm_path(name), inputs.learn_inputs)   # a ConfigError if trained with other inputs
+    return predictions[list(SHARED_BASELINES)]
 
 
 def _latent(inputs: PointInputs, features: pd.DataFrame) -> tuple[np.ndarray, str]:
@@ -172,11 +183,12 @@ def evaluate_point(inputs: PointInputs, out_dir: PathLike, settings: EvalSetting
     tuples = queries.ask_tuples(network, rows)
     progress.update()
 
+    shared = _shared_predictions(inputs, features)
     svm = {}
     for question, name in SVM_FOR.items():
         X, y = baseline_xy(name, features, categories, object_set=inputs.learn_inputs["object_set"])
-        model = load_baseline(inputs.svm_path(name), inputs.learn_inputs)
-        svm[question] = (y, np.asarray(model.predict(X), dtype=np.int64))
+        predicted = shared[name] if name in shared else load_baseline(inputs.svm_path(name), inputs.learn_inputs).predict(X)
+        svm[question] = (y, np.asarray(predicted, dtype=np.int64))
     progress.update()
 
     point_tables = tables.point_tables(answers, tuples, svm, settings.thresholds, settings.calibration_bins,

@@ -56,6 +56,7 @@ from aff.paths import (
     OBJECT_SPACE,
     POINT_BASELINE,
     SHARED_BASELINES,
+    SVM_PREDICTIONS,
     svm_file,
 )
 
@@ -92,12 +93,19 @@ def learn_autoencoder(features: PathLike, out_dir: PathLike, ae: Mapping, *, inp
 
 
 def learn_svms(features: PathLike, effects_dir: PathLike, out_dir: PathLike, svm: Mapping, *, inputs: Mapping) -> None:
+    """Fit the shared baselines and write them with their predictions for the test rows
+    (``SVM_PREDICTIONS``): every sweep point asks the same models about the same rows."""
     df = read_inputs(features, inputs)
     categories = _read_effect_categories(effects_dir, df)
-    train = df[train_mask(df)]
+    train, test = df[train_mask(df)], df[df["split"] == "test"]
+    predictions = {}
     for name in tqdm(SHARED_BASELINES, desc="svm baselines", file=sys.stderr):
         X, y = baseline_xy(name, train, categories, object_set=inputs["object_set"])
-        save_baseline(svm_from_config(svm).fit(X, y), Path(out_dir) / svm_file(name), inputs)
+        model = svm_from_config(svm).fit(X, y)
+        save_baseline(model, Path(out_dir) / svm_file(name), inputs)
+        X_test, _ = baseline_xy(name, test, categories, object_set=inputs["object_set"])
+        predictions[name] = model.predict(X_test)
+    _write_ids(test, predictions, Path(out_dir) / SVM_PREDICTIONS)
 
 
 def learn_point(features: PathLike, effects_dir: PathLike, ae_dir: PathLike | None, out_dir: PathLike, *,
