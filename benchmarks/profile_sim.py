@@ -8,7 +8,7 @@ on ``PYTHONPATH``. Phases, in the order one interaction runs them:
     render before  sense() before the action (the tiny renderer, and the robot mask)
     action set-up  execute() outside the moves: the object's box, the start and end points
     free moves     set_hand_pose() and retract_arm() during the action (joint resets, IK)
-    contact moves  move_hand() and close_fingers(): stepped under motor control
+    contact moves  move_hand() and drive_fingers(): stepped under motor control
     settle         Scene.settle() after the action
     render after   sense() after the action
     encoding       range_codec.encode() of both images
@@ -87,7 +87,7 @@ def install() -> None:
     _timed(robot_module.Panda, "set_hand_pose", "free moves")
     _timed(world.Scene, "retract_arm", "free moves", only_under="action set-up")
     _timed(robot_module.Panda, "move_hand", "contact moves")
-    _timed(robot_module.Panda, "close_fingers", "contact moves")
+    _timed(robot_module.Panda, "drive_fingers", "contact moves")
     _timed(world.Scene, "settle", "settle")
     _timed(range_codec, "encode", "encoding")
     dataset.encode = range_codec.encode

@@ -57,9 +57,9 @@ def test_composited_range_image_is_the_whole_scene_render(scene, obj, action):
     _assert_same_image(scene.sense(), _whole_scene_render(scene))
 
 
-def test_link_boxes_hold_what_the_camera_draws_of_each_link(scene):
-    """The arm's links are drawn only where their boxes may change a pixel: each box must
-    hold its link's mesh, which differs from the collision mesh the box is Bullet's of."""
+def test_link_hulls_hold_what_the_camera_draws_of_each_link(scene):
+    """The arm's links are drawn only where their hulls may change a pixel: each link's
+    hull must hold what the camera draws of it, in the pose the arm is in."""
     robot, camera = scene.robot, scene.camera
     pixels = 0
     for k, obj in enumerate(["box_small", "ball_small", "cylinder_small", "pitcher"]):
@@ -70,7 +70,7 @@ def test_link_boxes_hold_what_the_camera_draws_of_each_link(scene):
             for link in robot.visual_links:
                 robot.show_links([link])
                 seen = np.argwhere(camera._depth_and_segmentation()[1] == robot.body)
-                rows, cols = camera._window(scene._link_box(link))
+                rows, cols = camera._window_of(robot.link_hull(link))
                 pixels += len(seen)
                 assert ((seen[:, 0] >= rows.start) & (seen[:, 0] < rows.stop)
                         & (seen[:, 1] >= cols.start) & (seen[:, 1] < cols.stop)).all(), (obj, link)

@@ -122,14 +122,14 @@ class RangeCamera:
         out[invalid] = np.nan
         return out
 
-    def may_show(self, box, beside=None) -> bool:
-        """Whether a body inside ``box`` ((lower, upper) corners, table frame) may change a
-        pixel of the range image, the static body and what lies in the box ``beside`` being
-        all else there is to see: a body that covers only pixels where nothing else is seen
-        is excluded from the image as those pixels are (both are invalid)."""
+    def may_show(self, hull: np.ndarray, beside=None) -> bool:
+        """Whether a body within the convex hull of the points ``hull`` ((N, 3), table frame)
+        may change a pixel of the range image, the static body and what lies in the box
+        ``beside`` being all else there is to see: a body that covers only pixels where
+        nothing else is seen is excluded from the image as those pixels are (both are invalid)."""
         if self._static_body is None:
             return True
-        rows, cols = self._window(box)
+        rows, cols = self._window_of(hull)
         if rows.start >= rows.stop or cols.start >= cols.stop:
             return False                      # out of the view
         if beside is not None:
@@ -150,12 +150,18 @@ class RangeCamera:
     def _window(self, within) -> tuple[slice, slice]:
         """Rows and columns of the pixels the box ``within`` may cover (all, without a box or
         when part of it is behind the camera), a pixel of margin around them."""
-        h, w = self.model.height, self.model.width
         if within is None:
-            return slice(0, h), slice(0, w)
+            return slice(0, self.model.height), slice(0, self.model.width)
         lo, hi = within
-        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-        clip = corners @ self._view_proj.T
+        return self._window_of(np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                         for z in (lo[2], hi[2])]))
+
+    def _window_of(self, hull: np.ndarray) -> tuple[slice, slice]:
+        """Rows and columns of the pixels the convex hull of the points ``hull`` ((N, 3),
+        table frame) may cover, as ``_window``: a triangle projects into the hull of its
+        projected corners, so a body drawn within the hull lands inside these pixels."""
+        h, w = self.model.height, self.model.width
+        clip = np.c_[hull, np.ones(len(hull))] @ self._view_proj.T
         if (clip[:, 3] <= self.near).any():
             return slice(0, h), slice(0, w)
         col = (clip[:, 0] / clip[:, 3] + 1) / 2 * w

@@ -21,9 +21,11 @@ continues bit-identically (the planning scenes, ``aff.sim.world.Scene(branching=
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pybullet_data
+from scipy.spatial import ConvexHull
 
 ARM_JOINTS = tuple(range(7))
 FINGER_JOINTS = (9, 10)
@@ -31,6 +33,21 @@ HAND_LINK = 11            # panda_grasptarget: between the fingertips
 FINGER_OPEN = 0.04        # each finger's travel, m (8 cm between open fingers)
 _REST = (0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785)
 _IK_REFINEMENTS = 4
+
+
+_OBJ_VERTEX = re.compile(rb"^v ([^\n]*)", re.M)
+
+
+def _mesh_hull(path: bytes) -> np.ndarray:
+    """The corners of the convex hull of a Wavefront OBJ mesh's vertices: a few hundred points
+    instead of its thousands. (Parsing the Panda's 10 MB of meshes is most of the cost, 0.1 s
+    per scene: hence bytes and one regular expression, not a loop over lines.)"""
+    with open(path, "rb") as f:
+        coordinates = b" ".join(_OBJ_VERTEX.findall(f.read())).split()
+    if len(coordinates) % 3:
+        raise ValueError(f"{path!r}: vertices with other than 3 coordinates")
+    vertices = np.array(coordinates, dtype=float).reshape(-1, 3)
+    return vertices[ConvexHull(vertices).vertices]
 
 
 class Panda:
@@ -53,7 +70,11 @@ class Panda:
         for link in FINGER_JOINTS:
             bc.changeDynamics(self.body, link, lateralFriction=1.2, spinningFriction=0.01)
         self.finger_target = 0.0
-        self._visual_colours = {v[1]: v[7] for v in bc.getVisualShapeData(self.body)}
+        visuals = bc.getVisualShapeData(self.body)
+        self._visual_colours = {v[1]: v[7] for v in visuals}
+        hulls = {path: _mesh_hull(path) for path in {v[4] for v in visuals}}   # the fingers share a mesh
+        self._hulls = {v[1]: self._in_link_frame(hulls[v[4]], v) for v in visuals}
+        self._base_frame = (tuple(base_position), (0.0, 0.0, 0.0, 1.0))   # the fixed base's link frame
         self._drawn = set(self._visual_colours)
         self.asleep = False
 
@@ -93,24 +114,34 @@ class Panda:
 
     def set_joints(self, arm: tuple[float, ...], finger: float) -> None:
         """Put the arm at ``arm`` (rad) with each finger at ``finger`` (m), at rest, motors holding."""
-        for j, q in zip(ARM_JOINTS, arm):
-            self.bc.resetJointState(self.body, j, q, 0.0)
-        for j in FINGER_JOINTS:
-            self.bc.resetJointState(self.body, j, finger, 0.0)
-        self.finger_target = finger
+        self._reset_joints(arm, finger)
         self._command(list(arm))
+        self._command_fingers()
 
     def set_hand_pose(self, position, yaw: float, finger: float) -> None:
         """Put the hand at ``position`` pointing down with ``yaw`` (joint reset, no contact)."""
         self.set_visible(True)
         self._set_asleep(False)
-        self.set_joints(_REST, finger)
+        # the IK starts from the rest pose; no step runs before the motors get the final pose
+        self._reset_joints(_REST, finger)
         orn = self._down(yaw)
         for _ in range(_IK_REFINEMENTS):
             q = self._ik(position, orn)
             for j, qj in zip(ARM_JOINTS, q):
                 self.bc.resetJointState(self.body, j, qj, 0.0)
         self._command(q)
+        self._command_fingers()
+
+    def link_hull(self, link: int) -> np.ndarray:
+        """(N, 3) points, table frame, whose convex hull holds the mesh the camera draws of
+        ``link``: the corners of its visual mesh's hull, where the link is now."""
+        if link == -1:
+            position, orientation = self._base_frame
+        else:
+            state = self.bc.getLinkState(self.body, link, computeForwardKinematics=1)
+            position, orientation = state[4], state[5]
+        rotation = np.asarray(self.bc.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+        return self._hulls[link] @ rotation.T + np.asarray(position)
 
     def holds(self, body: int) -> bool:
         """Whether both fingers touch ``body`` (a grasp, not a push with the side of the hand)."""
@@ -143,11 +174,17 @@ class Panda:
         """The Python side of a world PyBullet has just restored (``restoreState``), which
         leaves motor targets, visual colours and activation states as they were: set again."""
         self.finger_target = finger_target
+        self._command_fingers()
         self.set_visible(visible)
         self.asleep = not asleep  # so that _set_asleep applies the state, whatever Bullet holds
         self._set_asleep(asleep)
 
     # ---- internals ---------------------------------------------------------------------
+    def _in_link_frame(self, points: np.ndarray, visual) -> np.ndarray:
+        """Mesh points of a visual shape (a ``getVisualShapeData`` row) scaled and placed in its link's frame."""
+        rotation = np.asarray(self.bc.getMatrixFromQuaternion(visual[6])).reshape(3, 3)
+        return (points * np.asarray(visual[3])) @ rotation.T + np.asarray(visual[5])
+
     def _set_asleep(self, asleep: bool) -> None:
         """Sleep (allowed only while parked, so a still arm holding a lifted object never sleeps)."""
         if asleep == self.asleep:
@@ -170,10 +207,19 @@ class Panda:
             residualThreshold=1e-5)
         return list(q[:7])
 
+    def _reset_joints(self, arm: tuple[float, ...], finger: float) -> None:
+        """Joint positions set, velocities zero, motors untouched."""
+        for j, q in zip(ARM_JOINTS, arm):
+            self.bc.resetJointState(self.body, j, q, 0.0)
+        for j in FINGER_JOINTS:
+            self.bc.resetJointState(self.body, j, finger, 0.0)
+        self.finger_target = finger
+
     def _command(self, arm: list[float]) -> None:
+        """The arm's motor targets. The fingers' are set only when they change (a motor keeps
+        its target; setting the same one again changes nothing but costs a call per IK step)."""
         self.bc.setJointMotorControlArray(self.body, list(ARM_JOINTS), self.bc.POSITION_CONTROL,
                                           targetPositions=arm, forces=[self.max_joint_force] * 7)
-        self._command_fingers()
 
     def _command_fingers(self) -> None:
         self.bc.setJointMotorControlArray(self.body, list(FINGER_JOINTS), self.bc.POSITION_CONTROL,

@@ -37,9 +37,8 @@ from aff.sim.camera import RangeCamera, camera_model
 from aff.sim.objects import SPECS, ObjectSpec, Placement, create_body, resting_pose, sample_placement
 from aff.sim.robot import Panda
 
-# how far the boxes that bound what the camera draws of a body reach beyond Bullet's own
+# how far the box that bounds what the camera draws of the object reaches beyond Bullet's own
 _OBJECT_MARGIN = 0.01   # m
-_LINK_MARGIN = 0.03     # m
 
 
 @dataclass(frozen=True)
@@ -115,7 +114,7 @@ class Scene:
         # a render's cost: draw only the links that may cover the table or the object
         robot = self.robot
         robot.show_links([link for link in robot.visual_links
-                          if self.camera.may_show(self._link_box(link), beside=box)])
+                          if self.camera.may_show(robot.link_hull(link), beside=box)])
         try:
             return self.camera.sense(exclude_bodies=exclude, rng=rng)
         finally:
@@ -204,13 +203,6 @@ class Scene:
             return None
         lo, hi = self.object_aabb()
         return lo - _OBJECT_MARGIN, hi + _OBJECT_MARGIN
-
-    def _link_box(self, link: int) -> tuple[np.ndarray, np.ndarray]:
-        """A box that holds the arm's mesh of ``link``: Bullet's box is its collision mesh's,
-        which need not hold the visual mesh; widened, it does (tests/test_sim_shortcuts.py
-        checks every link's drawn pixels in lift poses, and fails at 4 cm narrower)."""
-        lo, hi = self.bc.getAABB(self.robot.body, link)
-        return np.asarray(lo) - _LINK_MARGIN, np.asarray(hi) + _LINK_MARGIN
 
     def _build_table(self, t) -> int:
         half = [(t["x_max"] - t["x_min"]) / 2, (t["y_max"] - t["y_min"]) / 2, t["thickness"] / 2]
