@@ -12,8 +12,11 @@ on ``PYTHONPATH``. Phases, in the order one interaction runs them:
     settle         Scene.settle() after the action
     render after   sense() after the action
     encoding       range_codec.encode() of both images
-    writing        the rows, the shard's Arrow table and its Parquet file
-    set-up and loop  the scene (loading the Panda), the seeds, the progress bar
+    writing        the shard's Parquet file (zstd)
+    set-up and loop  the scene (loading the Panda), the seeds, the rows and their Arrow table, the progress bar
+
+Every figure is CPU time of this process (``time.process_time``), so that the other jobs
+on a shared machine do not land in the phases as waiting.
 
     .venv/bin/python benchmarks/profile_sim.py [n_interactions]
     PYTHONPATH=/tmp/sim-old/src .venv/bin/python benchmarks/profile_sim.py 200   # another commit
@@ -36,12 +39,12 @@ from aff.sim import world
 ms = defaultdict(float)
 steps = defaultdict(int)
 _stack = ["set-up and loop"]
-_clock = [time.perf_counter()]
+_clock = [time.process_time()]
 
 
 def _switch(phase: str | None) -> None:
     """Charge the time since the last switch to the running phase, then enter ``phase`` (None: leave)."""
-    now = time.perf_counter()
+    now = time.process_time()
     ms[_stack[-1]] += (now - _clock[0]) * 1e3
     _clock[0] = now
     if phase is None:
@@ -91,21 +94,18 @@ def install() -> None:
     _timed(world.Scene, "settle", "settle")
     _timed(range_codec, "encode", "encoding")
     dataset.encode = range_codec.encode
+    _timed(dataset, "write_parquet", "writing")
 
 
 def main(n: int) -> None:
     install()
     cfg = compose("smoke", [f"sim.interactions_per_shard={n}"])
-    _clock[0] = time.perf_counter()
-    timings = dataset.ShardTimings()
+    _clock[0] = time.process_time()
     with tempfile.TemporaryDirectory() as tmp:
         t0, c0 = time.perf_counter(), time.process_time()
-        dataset.simulate_shard(cfg, 0, Path(tmp), timings)
+        dataset.simulate_shard(cfg, 0, Path(tmp))
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     _switch(None)
-    # the loop's timer for writing holds the encoding too, and the phases charged it to the loop
-    ms["writing"] = timings.writing * 1e3 - ms["encoding"]
-    ms["set-up and loop"] -= ms["writing"]
     print(f"{n} interactions, wall {wall:.1f} s, cpu {cpu:.1f} s: {n / cpu:.1f} interactions per CPU second")
     print(f"{'phase':<16}{'ms/interaction':>15}{'steps/interaction':>19}{'ms/step':>9}")
     order = ["spawn", "render before", "action set-up", "free moves", "contact moves", "settle",
