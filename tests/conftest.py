@@ -10,6 +10,15 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 
+def pytest_collection_modifyitems(items):
+    """Under ``--dist loadgroup`` (pyproject.toml) a module's tests run in one worker, so its
+    module-scoped fixtures are built once; a module marked ``xdist_group("smoke")`` runs in the
+    worker that holds the session's smoke run (``smoke`` below)."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+
+
 def _sqlite_uri(folder) -> str:
     return f"sqlite:///{folder / 'mlflow.db'}"  # an absolute path: sqlite:////tmp/.../mlflow.db
 

@@ -21,7 +21,7 @@ import test_mlflow_ui
 from aff import paths
 from smoke_run import SNAKEMAKE, snakemake
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("smoke")]  # beside the smoke run
 
 
 @pytest.fixture

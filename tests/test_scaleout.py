@@ -30,7 +30,7 @@ SLURM_PROFILE = ROOT / "workflow" / "profiles" / "slurm"
 # The smoke experiment took 5 to 7.5 min on SLURM here, on 2 cores shared with other work (README).
 RUN_TIMEOUT_S = 1800
 
-pytestmark = [pytest.mark.slow, pytest.mark.scaleout]
+pytestmark = [pytest.mark.slow, pytest.mark.scaleout, pytest.mark.xdist_group("smoke")]  # beside the smoke run
 
 
 @pytest.fixture(scope="module")

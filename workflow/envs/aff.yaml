@@ -35,6 +35,7 @@ dependencies:
       - docker==7.2.0
       - docutils==0.22.4
       - dpath==2.2.0
+      - execnet==2.1.2
       - fastapi==0.168.0
       - fastjsonschema==2.22.3
       - filelock==4.5.1
@@ -116,6 +117,7 @@ dependencies:
       - pyparsing==3.3.3
       - pysocks==1.7.1
       - pytest==9.2.0
+      - pytest-xdist==3.9.0
       - python-dateutil==2.9.0.post0
       - python-dotenv==1.2.4
       - python-multipart==0.0.34
