@@ -139,3 +139,38 @@ def test_oracle_reports_an_unachievable_goal(world):
                                       ACTIONS, depth=2)
     assert not result.success and result.outcome == "not_reached" and result.actions == ()
     assert 4 < simulated <= 4 + 16  # the second level, less the prefixes that lost the box
+
+
+# ------------------------------------------- policies sharing one scene
+
+def test_a_shared_scene_looks_up_what_a_replay_from_the_seeds_would_simulate(world):
+    from aff.plan.closed_loop import SharedScene
+
+    scene, featurize = world
+    seed = _centred_box_seed(scene)
+    sequences = [("push_left", "push_left"), ("push_left", "lift"), ("push_right",), ("push_left", "lift")]
+
+    def replay(actions):
+        noise = np.random.default_rng(seed)
+        scene.reset("box_small", noise)
+        perceive = perceiver(scene, featurize, noise)
+        states = [perceive()]
+        for action in actions:
+            scene.execute(action)
+            states.append(perceive())
+        return states, tuple(scene.object_pose())
+
+    expected = [replay(actions) for actions in sequences]
+    noise = np.random.default_rng(seed)
+    scene.reset("box_small", noise)
+    with SharedScene(scene, perceiver(scene, featurize, noise), noise) as shared:
+        for actions, (states, pose) in zip(sequences, expected):
+            shared.rewind()
+            seen = [shared.perceive()]
+            for action in actions:
+                shared.execute(action)
+                seen.append(shared.perceive())
+            assert all(np.array_equal(a, b) for a, b in zip(seen, states, strict=True)), actions
+            assert shared.object_pose() == pose
+        # push_left once for the first two sequences, and the last one entirely looked up
+        assert shared.simulated == 2 + 1 + 1

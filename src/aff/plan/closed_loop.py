@@ -27,7 +27,7 @@ import numpy as np
 from aff.data import range_codec
 from aff.data.features import VISIBILITY_FEATURE
 from aff.plan.goals import Goal
-from aff.plan.model import OneStepModel
+from aff.plan.model import OneStepModel, Remembering
 from aff.plan.scenes import EpisodeScene
 from aff.plan.search import NoPlanFound, Search, success_probability
 
@@ -83,6 +83,57 @@ class PlanningWorld:
 
     def __exit__(self, *exc) -> None:
         self.scene.close()
+
+
+class SharedScene:
+    """One closed-loop scene as every policy meets it, in the Scene API that ``run_episode``
+    uses (``execute``, ``object_pose``, and ``perceive`` for its perceiver).
+
+    The world and its camera noise are deterministic given the scene's seeds and the actions
+    executed, and a restored snapshot continues bit-identically (tests/test_sim_sequences.py),
+    so an action sequence that one policy has executed is looked up for the next, not simulated
+    again: the policies often act alike (every one but random pushes left for "left"). A
+    context manager; it frees its snapshots. ``rewind`` starts the next policy's episode.
+    """
+
+    def __init__(self, scene, perceive: Callable[[], np.ndarray], noise: np.random.Generator):
+        self.scene, self._perceive, self._noise = scene, perceive, noise
+        self._seen: dict[tuple[str, ...], tuple] = {}  # actions -> (state, pose, snapshot, noise state)
+        self._remember(())
+        self.simulated = 0  # actions simulated, against those looked up
+
+    def _remember(self, actions: tuple[str, ...]) -> None:
+        state = self._perceive()
+        self._seen[actions] = (state, self.scene.object_pose(), self.scene.snapshot(), self._noise.bit_generator.state)
+        self._real, self._at = actions, actions  # where the simulated world is; where the episode is
+
+    def rewind(self) -> None:
+        self._at = ()
+
+    def execute(self, action: str) -> None:
+        actions = (*self._at, action)
+        if actions not in self._seen:
+            if self._real != self._at:
+                _, _, snap, noise_state = self._seen[self._at]
+                self.scene.restore(snap)
+                self._noise.bit_generator.state = noise_state
+            self.scene.execute(action)
+            self.simulated += 1
+            self._remember(actions)
+        self._at = actions
+
+    def perceive(self) -> np.ndarray:
+        return self._seen[self._at][0].copy()
+
+    def object_pose(self) -> tuple[float, ...]:
+        return self._seen[self._at][1]
+
+    def __enter__(self) -> "SharedScene":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for _, _, snap, _ in self._seen.values():
+            self.scene.forget(snap)
 
 
 @dataclass(frozen=True)
@@ -141,7 +192,9 @@ def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: s
             plan_step += 1
         scene.execute(action)
         executed.append(action)
-        state = perceive()
+        before, state = state, perceive()
+        if isinstance(model, Remembering):
+            model = model.observe(before, action, state)
         if goal.reached(origin, state):
             outcome = "reached"
             break

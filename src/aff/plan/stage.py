@@ -22,9 +22,10 @@ from tqdm import tqdm
 from aff.data.atomic import write_text
 from aff.data.features import VISIBILITY_FEATURE
 from aff.paths import ExperimentPaths
-from aff.plan.closed_loop import PLANNERS, PlanningWorld, episode_row, policy_name, run_episode
+from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, episode_row, policy_name, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import LearnedModels, load_point
+from aff.plan.model import Memoized
 from aff.plan.report import closed_loop_summary, log_to_mlflow, markdown
 from aff.plan.scenes import PLAN_STREAM, episode_scenes
 from aff.plan.search import NoPlanFound, best_first, exhaustive, planner, success_probability
@@ -38,7 +39,6 @@ def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_st
     rng = np.random.default_rng(np.random.SeedSequence([seed, PLAN_STREAM]))
     cols = [f"init_{n}" for n in models.layout.names]
     starts = pool[cols].to_numpy(dtype=np.float64)[rng.permutation(len(pool))[:n_states]]
-    net = models.network_model
     # NaN threshold: no pruning (exhaustive) or none applicable (the SVM's one branch per action)
     searches = [("network", float(t)) for t in thresholds] + [("network exhaustive", np.nan), ("svm", np.nan)]
     vis = models.layout.names.index(VISIBILITY_FEATURE)
@@ -47,6 +47,7 @@ def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_st
         for start in starts:
             if start[vis] < goal.visible_min:
                 continue
+            net = Memoized(models.network_model)  # the searches from one start share most of their nodes
             scored: dict[tuple, float] = {}
             for name, threshold in searches:
                 try:
@@ -93,13 +94,15 @@ def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
                                            file=sys.stderr) as progress:
         for spec in scenes:
             goal = goals[spec.goal_index]
-            for policy, model, judge, search in policies:
-                perceive, _ = world.start(spec)  # the same scene, placement and noise for every policy
-                start_pose = world.scene.object_pose()
-                result = run_episode(world.scene, perceive, goal, policy, model, judge, plan.depth, search,
-                                     plan.replan, actions, spec.action_rng())
-                rows.append(episode_row(goal, spec, policy, result, start_pose))
-                progress.update()
+            # the same scene, placement and noise for every policy
+            with SharedScene(world.scene, *world.start(spec)) as scene:
+                start_pose = scene.object_pose()
+                for policy, model, judge, search in policies:
+                    scene.rewind()
+                    result = run_episode(scene, scene.perceive, goal, policy, model, judge, plan.depth, search,
+                                         plan.replan, actions, spec.action_rng())
+                    rows.append(episode_row(goal, spec, policy, result, start_pose))
+                    progress.update()
     return pd.DataFrame(rows)
 
 
@@ -120,7 +123,8 @@ def run_planning(cfg, exp: ExperimentPaths) -> None:
     MLflow (when ``tracking.enabled``)."""
     plan = cfg.plan
     point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
-    models = {name: point.one_step(name, plan.min_branch_count, plan.visible_min) for name in plan.models}
+    models = {name: point.one_step(name, plan.min_branch_count, plan.visible_min, plan.memory_radius_m)
+              for name in plan.models}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, next(iter(models.values())).layout,
                        plan.visible_min)
     # the paper's claim about pruning, with the first model (the paper's by default)
