@@ -1,4 +1,4 @@
-"""The one-step models (paper, conditioned, episodic), the fixed policy and the oracle's summary, on
+"""The one-step models (paper, conditioned), the fixed policy and the oracle's summary, on
 hand-built numbers and a synthetic world whose answer is known."""
 
 import numpy as np
@@ -7,7 +7,7 @@ import pytest
 
 from aff.plan.closed_loop import run_episode
 from aff.plan.goals import Goal
-from aff.plan.model import InView, NetworkModel, Remembering, conditioned_effects, effect_prototypes, seen_extent
+from aff.plan.model import InView, NetworkModel, conditioned_effects, effect_prototypes, seen_extent
 from aff.plan.oracle import fixed_action
 from aff.plan.report import UpperBoundViolated, closed_loop_summary
 from aff.plan.search import best_first, planner
@@ -107,28 +107,17 @@ class World:
         return (LAYOUT.centre(self.state, "x"), LAYOUT.centre(self.state, "y"), 0.0, 0.0, 0.0, 0.0, 1.0)
 
 
-class CaughtWorld(World):
-    """The world above, but a box whose centre lies within 5 cm of the line y = 0 is caught
-    (as a pitcher whose handle is caught by the fingers): it cannot be lifted there, and a
-    10 cm push to either side frees it."""
-
-    def effect(self, action):
-        if action == "lift" and abs(LAYOUT.centre(self.state, "y")) < 0.05:
-            return 5, shift()
-        return super().effect(action)
-
-
 def _starts(rng, n):
     return [state(x=float(rng.uniform(-0.28, 0.28)), y=float(rng.uniform(-0.38, 0.38)), kind=float(k))
             for k in (BOX, BALL) for _ in range(n)]
 
 
-def _models(world=World):
+def _models():
     """The network p(e | o, a) counted from interactions with the world, with each one-step model."""
     rows = []
     for start in _starts(np.random.default_rng(0), 300):
         for a in ACTIONS:
-            label, effect = world(start).effect(a)
+            label, effect = World(start).effect(a)
             rows.append((int(categorize(start[None])[0]), ACTIONS.index(a), label, effect, start))
     objects, actions, labels = (np.array([r[i] for r in rows]) for i in range(3))
     effects = np.stack([r[3] for r in rows])
@@ -141,71 +130,28 @@ def _models(world=World):
     conditioned = InView(NetworkModel(table, categorize, conditioned_effects(effects, labels, objects, actions, 2,
                                                                              len(ACTIONS), 6, min_count=5),
                                       ACTIONS, keep_category=True), LAYOUT, extent, visible_min=0.5)
-    episodic = Remembering(conditioned, LAYOUT, radius_m=0.03)
-    return {"paper": paper, "conditioned": conditioned, "episodic": episodic}
+    return {"paper": paper, "conditioned": conditioned}
 
 
-GOALS = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
-         Goal("lifted", 0.05, LAYOUT), Goal("gone", 0.0, LAYOUT)]
-
-
-def _success(world, starts) -> dict:
-    """(model, goal kind) -> closed-loop success rate in ``world`` from ``starts``."""
+def test_the_conditioned_model_is_never_worse_than_the_papers_in_a_known_world():
+    goals = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
+             Goal("lifted", 0.05, LAYOUT), Goal("gone", 0.0, LAYOUT)]
+    starts = _starts(np.random.default_rng(1), 40)
     success = {}
-    for name, model in _models(world).items():
-        for goal in GOALS:
+    for name, model in _models().items():
+        for goal in goals:
             wins = 0
             for start in starts:
-                w = world(start)
-                result = run_episode(w, lambda w=w: w.state.copy(), goal, f"network/{name}", model, model,
+                world = World(start)
+                result = run_episode(world, lambda w=world: w.state.copy(), goal, f"network/{name}", model, model,
                                      depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS)
                 wins += result.success
             success[name, goal.kind] = wins / len(starts)
-    return success
-
-
-def test_the_conditioned_and_episodic_models_are_never_worse_than_the_papers_in_a_known_world():
-    success = _success(World, _starts(np.random.default_rng(1), 40))
-    for goal in GOALS:
+    for goal in goals:
         assert success["conditioned", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
-        # nothing ever fails twice the same way here, so remembering changes nothing
-        assert success["episodic", goal.kind] == success["conditioned", goal.kind], (goal.kind, success)
     # where the paper's mean effect misleads: a box needs three pushes to fall off, and
     # only the conditioned model knows a box's push is 10 cm and where the table ends
     assert success["conditioned", "gone"] > success["paper", "gone"] + 0.1, success
-
-
-def test_the_episodic_model_pushes_a_caught_box_free_after_a_failed_lift():
-    rng = np.random.default_rng(2)
-    caught = [state(x=float(rng.uniform(-0.2, 0.2)), y=float(rng.uniform(-0.04, 0.04)), kind=float(BOX))
-              for _ in range(10)]
-    success = _success(CaughtWorld, caught)
-    # a category's model lifts three times, and the caught box never comes up
-    assert success["paper", "lifted"] == success["conditioned", "lifted"] == 0.0, success
-    # remembering the failed lift, it pushes the box aside, which frees it, and lifts again
-    assert success["episodic", "lifted"] == 1.0, success
-    everywhere = _success(CaughtWorld, _starts(np.random.default_rng(1), 40))
-    for goal in GOALS:
-        assert everywhere["episodic", goal.kind] >= everywhere["paper", goal.kind], (goal.kind, everywhere)
-        assert everywhere["episodic", goal.kind] >= everywhere["conditioned", goal.kind], (goal.kind, everywhere)
-
-
-def test_remembering_replaces_the_tried_actions_branches_near_where_it_was_seen():
-    # effects 0: 10 cm to the left, 1: nothing; p 0.5 each under every action
-    base = _network(np.stack([shift(dy=0.10), shift()]))
-    here, there = state(x=0.0, y=0.0), state(x=0.0, y=0.10)
-    lost = state(x=0.0, y=0.0, visible=0.0)
-    model = Remembering(InView(base, LAYOUT, WORKSPACE, 0.5), LAYOUT, radius_m=0.03)
-    seen = model.observe(here, "push_left", here + shift(dy=0.02))  # it moved 2 cm, not 10
-    proba, children = seen.branches(np.stack([here + shift(dx=0.02), there, lost]))
-    left = ACTIONS.index("push_left")
-    # 2 cm from where it was seen: one branch, the observed effect, in the slot of "nothing" (nearer
-    # to a 2 cm move than "10 cm")
-    assert proba[0, left].tolist() == [0.0, 1.0]
-    assert children[0, left, 1] == pytest.approx(here + shift(dx=0.02, dy=0.02))
-    assert (proba[0, ACTIONS.index("lift")] == 0.5).all()  # other actions as the base says
-    assert (proba[1] == 0.5).all()  # 10 cm away: the base's prediction
-    assert (proba[2] == 0.0).all()  # a lost object stays without branches
 
 
 # --------------------------------------------------------------- fixed policy, oracle summary

@@ -55,7 +55,7 @@ ObjectType = Literal[OBJECT_TYPES]  # type: ignore[valid-type]
 Action = Literal[ACTIONS]  # type: ignore[valid-type]
 GoalKind = Literal["left", "right", "farther", "lifted", "gone"]
 GOAL_KINDS: tuple[str, ...] = get_args(GoalKind)
-PlanModel = Literal["paper", "conditioned", "episodic"]
+PlanModel = Literal["paper", "conditioned"]
 PLAN_MODELS: tuple[str, ...] = get_args(PlanModel)
 
 
@@ -472,16 +472,11 @@ class Plan(Section):
     the (object category, action, effect category), the object keeps its category along a
     predicted path, an object predicted beyond where objects were seen on the table (the train
     split's perceived centres) is gone, and the plan is
-    the action sequence most likely to reach the goal over every branch; episodic: conditioned,
-    and an action this episode has tried from near the queried state is predicted to do again
-    what it was seen to do (aff.plan.model.Remembering). The first model also gives the search
-    statistics."""
+    the action sequence most likely to reach the goal over every branch. The first model also
+    gives the search statistics."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
     """conditioned: an (object category, action, effect category) needs this many train
     interactions for a mean effect of its own, else (action, effect category)'s is used"""
-    memory_radius_m: Annotated[float, Field(gt=0)] = 0.03
-    """episodic: an action seen from an object centre within this distance of a state's is
-    predicted to do there what it did (chosen on other scenes than the closed loop's: README)"""
 
 
 class Tracking(Section):

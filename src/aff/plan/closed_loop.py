@@ -27,7 +27,7 @@ import numpy as np
 from aff.data import range_codec
 from aff.data.features import VISIBILITY_FEATURE
 from aff.plan.goals import Goal
-from aff.plan.model import OneStepModel, Remembering
+from aff.plan.model import OneStepModel
 from aff.plan.scenes import EpisodeScene
 from aff.plan.search import NoPlanFound, Search, success_probability
 
@@ -192,9 +192,7 @@ def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: s
             plan_step += 1
         scene.execute(action)
         executed.append(action)
-        before, state = state, perceive()
-        if isinstance(model, Remembering):
-            model = model.observe(before, action, state)
+        state = perceive()
         if goal.reached(origin, state):
             outcome = "reached"
             break

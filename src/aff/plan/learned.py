@@ -31,7 +31,6 @@ from aff.plan.model import (
     InView,
     NetworkModel,
     OneStepModel,
-    Remembering,
     conditioned_effects,
     effect_prototypes,
     seen_extent,
@@ -91,12 +90,10 @@ class LearnedPoint:
     svm_predict: Callable[[np.ndarray, np.ndarray], np.ndarray]
     object_k: int
 
-    def one_step(self, model: str = "paper", min_branch_count: int = 1, visible_min: float = 0.5,
-                 memory_radius_m: float = 0.03) -> LearnedModels:
+    def one_step(self, model: str = "paper", min_branch_count: int = 1, visible_min: float = 0.5) -> LearnedModels:
         """The network and SVM one-step models of ``model`` (one of ``aff.schema.PLAN_MODELS``);
-        ``conditioned`` and ``episodic`` also read ``min_branch_count`` and ``visible_min``
-        (``aff.plan.model.InView``, over the train split's ``seen_extent``), ``episodic``
-        ``memory_radius_m`` (``aff.plan.model.Remembering``)."""
+        ``conditioned`` also reads ``min_branch_count`` and ``visible_min`` (``aff.plan.model.InView``,
+        over the train split's ``seen_extent``)."""
         if model not in PLAN_MODELS:
             raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
         df, names = self.features, self.layout.names
@@ -115,18 +112,16 @@ class LearnedPoint:
             effects = conditioned_effects(train_effects, train_labels, objects.to_numpy(dtype=np.int64)[train],
                                           action_index(df)[train], self.object_k, len(ACTIONS), n_effects,
                                           min_branch_count)
-        keep = model != "paper"
+        keep = model == "conditioned"
         network_model = NetworkModel.from_network(self.network, self.object_k, self.categorize, effects, ACTIONS, keep)
         svm_model = DeterministicModel(self.svm_predict, effects, ACTIONS, self.categorize, keep)
-        if model != "paper":
+        if model == "conditioned":
             # learning reads init and effect columns: final = init + effect (the vanished-effect
             # views change only the rows whose object vanished, which seen_extent leaves out)
             init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
             final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
             extent = seen_extent(init, final, self.layout, visible_min)
             network_model, svm_model = (InView(m, self.layout, extent, visible_min) for m in (network_model, svm_model))
-        if model == "episodic":
-            network_model, svm_model = (Remembering(m, self.layout, memory_radius_m) for m in (network_model, svm_model))
         return LearnedModels(network=self.network, network_model=network_model, svm_model=svm_model,
                              layout=self.layout, features=df)
 

@@ -244,57 +244,6 @@ class InView:
 
 
 @dataclass
-class Remembering:
-    """``base`` corrected by what this episode has seen its actions do.
-
-    The simulator is deterministic up to camera noise, so an action that just failed to lift
-    a pitcher will fail again from where the pitcher still stands, whatever the category's
-    p(e | o, a) says; a category-level model keeps planning the lift it has seen fail. Here an
-    action tried from a state whose object centre lay within ``radius_m`` of the queried
-    state's has one branch, probability 1: the effect that was observed, in the slot of the
-    base's branch whose predicted state lies nearest to it. Elsewhere the base predicts, so a
-    push that moves the object away from a failed lift makes the lift worth trying again.
-    """
-
-    base: OneStepModel
-    layout: "FeatureLayout"
-    radius_m: float
-    seen: tuple[tuple[np.ndarray, int, np.ndarray], ...] = ()  # (state before, action index, effect)
-
-    @property
-    def actions(self) -> tuple[str, ...]:
-        return self.base.actions
-
-    def observe(self, before: np.ndarray, action: str, after: np.ndarray) -> "Remembering":
-        """The model that also knows ``action`` took the object from ``before`` to ``after``."""
-        before, after = np.asarray(before, dtype=float), np.asarray(after, dtype=float)
-        return replace(self, seen=(*self.seen, (before, self.actions.index(action), after - before)))
-
-    def given(self, start: np.ndarray) -> "Remembering":
-        return replace(self, base=self.base.given(start))
-
-    def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        states = np.asarray(states, dtype=float)
-        proba, children = self.base.branches(states)
-        if not self.seen:
-            return proba, children
-        proba, children = proba.copy(), children.copy()
-        x, y = self.layout.centre(states, "x"), self.layout.centre(states, "y")
-        for before, a, effect in self.seen:  # later observations win: they are the newer evidence
-            near = np.hypot(x - self.layout.centre(before, "x"), y - self.layout.centre(before, "y")) <= self.radius_m
-            near &= proba[:, a].sum(axis=1) > 0.0  # a lost object stays without branches
-            if not near.any():
-                continue
-            observed = states[near] + effect  # (m, F)
-            slot = np.argmin(np.linalg.norm(children[near, a] - observed[:, None, :], axis=-1), axis=1)
-            rows = np.flatnonzero(near)
-            proba[rows, a] = 0.0
-            proba[rows, a, slot] = 1.0
-            children[rows, a, slot] = observed
-        return proba, children
-
-
-@dataclass
 class Memoized:
     """``base`` remembering its answer for every state it was asked about.
 

@@ -43,31 +43,36 @@ def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_st
     searches = [("network", float(t)) for t in thresholds] + [("network exhaustive", np.nan), ("svm", np.nan)]
     vis = models.layout.names.index(VISIBILITY_FEATURE)
     rows = []
-    for goal in tqdm(goals, desc="search statistics", file=sys.stderr):
-        for start in starts:
+    for start in tqdm(starts, desc="search statistics", file=sys.stderr):
+        # every search from one start, for every goal, meets the same nodes: the first exhaustive
+        # search, in three batches (one per level), leaves the others only look-ups
+        net, svm = Memoized(models.network_model), Memoized(models.svm_model)
+        for goal in goals:
             if start[vis] < goal.visible_min:
                 continue
-            net = Memoized(models.network_model)  # the searches from one start share most of their nodes
             scored: dict[tuple, float] = {}
-            for name, threshold in searches:
+            found: dict[tuple, dict] = {}
+            for name, threshold in sorted(searches, key=lambda s: s[0] != "network exhaustive"):
                 try:
                     if name == "network exhaustive":
                         plan = exhaustive(net, goal, start, start, depth)
                     elif name == "svm":
-                        plan = best_first(models.svm_model, goal, start, start, depth, 0.0)
+                        plan = best_first(svm, goal, start, start, depth, 0.0)
                     else:
                         plan = best_first(net, goal, start, start, depth, threshold)
                 except NoPlanFound as err:
-                    rows.append(dict(goal=str(goal), search=name, threshold=threshold, found=False,
-                                     expanded=err.expanded, length=np.nan, plan_probability=np.nan,
-                                     predicted_success=0.0))
+                    found[name, threshold] = dict(goal=str(goal), search=name, threshold=threshold, found=False,
+                                                  expanded=err.expanded, length=np.nan, plan_probability=np.nan,
+                                                  predicted_success=0.0)
                     continue
                 if plan.actions not in scored:
                     # every plan, the SVM's too, is scored by the network's open-loop success probability
                     scored[plan.actions] = success_probability(net, goal, start, start, plan.actions)
-                rows.append(dict(goal=str(goal), search=name, threshold=threshold, found=True,
-                                 expanded=plan.expanded, length=len(plan), plan_probability=plan.probability,
-                                 predicted_success=scored[plan.actions]))
+                found[name, threshold] = dict(goal=str(goal), search=name, threshold=threshold, found=True,
+                                              expanded=plan.expanded, length=len(plan),
+                                              plan_probability=plan.probability,
+                                              predicted_success=scored[plan.actions])
+            rows.extend(found[search] for search in searches)
     per_state = pd.DataFrame(rows)
     summary = (per_state.groupby(["goal", "search", "threshold"], sort=False, dropna=False)
                .agg(states=("found", "size"), plan_found=("found", "mean"), nodes_expanded=("expanded", "mean"),
@@ -123,8 +128,7 @@ def run_planning(cfg, exp: ExperimentPaths) -> None:
     MLflow (when ``tracking.enabled``)."""
     plan = cfg.plan
     point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
-    models = {name: point.one_step(name, plan.min_branch_count, plan.visible_min, plan.memory_radius_m)
-              for name in plan.models}
+    models = {name: point.one_step(name, plan.min_branch_count, plan.visible_min) for name in plan.models}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, next(iter(models.values())).layout,
                        plan.visible_min)
     # the paper's claim about pruning, with the first model (the paper's by default)
