@@ -227,3 +227,32 @@ def test_most_likely_to_succeed_is_the_best_of_every_sequence(seed):
         plan = most_likely_to_succeed(model, g, s, s, 3)
         assert plan.probability == pytest.approx(best)
         assert success_probability(model, g, s, s, plan.actions) == pytest.approx(plan.probability)
+
+
+def test_memoized_answers_as_its_base_and_asks_it_once_per_state():
+    from aff.plan.model import Memoized
+
+    base = _network(np.stack([shift(dy=0.10), shift()]))
+    asked = []
+
+    class Counting:
+        actions = base.actions
+
+        def given(self, start):
+            return self
+
+        def branches(self, states):
+            asked.extend(s.tobytes() for s in states)
+            return base.branches(states)
+
+    a, b = state(y=0.0), state(y=0.2)
+    memo = Memoized(Counting())
+    proba, children = memo.branches(np.stack([a, b, a]))
+    again = memo.branches(np.stack([b, a]))
+    expected = base.branches(np.stack([a, b, a]))
+    assert np.array_equal(proba, expected[0]) and np.array_equal(children, expected[1])
+    assert np.array_equal(again[1], expected[1][[1, 0]])
+    assert sorted(asked) == sorted([a.tobytes(), b.tobytes()])  # each state once
+    s, left = state(), Goal("left", 0.15, LAYOUT)
+    plans = [best_first(m, left, s, s, 3, 0.0) for m in (memo, base)]
+    assert len({(p.actions, p.effects, p.probability, p.expanded) for p in plans}) == 1

@@ -25,7 +25,7 @@ A search asks the model for the one that applies from its start state (``given``
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Callable, Mapping, Protocol
 
 import numpy as np
@@ -241,3 +241,34 @@ class InView:
         children = children.copy()
         children[..., vis] = np.where(outside, 0.0, children[..., vis])
         return proba, children
+
+
+@dataclass
+class Memoized:
+    """``base`` remembering its answer for every state it was asked about.
+
+    The search statistics plan from one start state with several thresholds and exhaustively;
+    their trees share most nodes, and categorising a node is most of a search's cost.
+    """
+
+    base: OneStepModel
+    _seen: dict = field(default_factory=dict)  # state bytes -> (p(e | state, a), next states)
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        return self.base.actions
+
+    def given(self, start: np.ndarray) -> "Memoized":
+        base = self.base.given(start)
+        return self if base is self.base else Memoized(base)
+
+    def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        states = np.asarray(states, dtype=float)
+        keys = [row.tobytes() for row in states]
+        new = {key: i for i, key in enumerate(keys) if key not in self._seen}  # one row per new state
+        if new:
+            proba, children = self.base.branches(states[list(new.values())])
+            for j, key in enumerate(new):
+                self._seen[key] = (proba[j], children[j])
+        answers = [self._seen[key] for key in keys]
+        return np.stack([a[0] for a in answers]), np.stack([a[1] for a in answers])

@@ -22,9 +22,10 @@ from tqdm import tqdm
 from aff.data.atomic import write_text
 from aff.data.features import VISIBILITY_FEATURE
 from aff.paths import ExperimentPaths
-from aff.plan.closed_loop import PLANNERS, PlanningWorld, episode_row, policy_name, run_episode
+from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, episode_row, policy_name, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import LearnedModels, load_point
+from aff.plan.model import Memoized
 from aff.plan.report import closed_loop_summary, log_to_mlflow, markdown
 from aff.plan.scenes import PLAN_STREAM, episode_scenes
 from aff.plan.search import NoPlanFound, best_first, exhaustive, planner, success_probability
@@ -38,35 +39,40 @@ def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_st
     rng = np.random.default_rng(np.random.SeedSequence([seed, PLAN_STREAM]))
     cols = [f"init_{n}" for n in models.layout.names]
     starts = pool[cols].to_numpy(dtype=np.float64)[rng.permutation(len(pool))[:n_states]]
-    net = models.network_model
     # NaN threshold: no pruning (exhaustive) or none applicable (the SVM's one branch per action)
     searches = [("network", float(t)) for t in thresholds] + [("network exhaustive", np.nan), ("svm", np.nan)]
     vis = models.layout.names.index(VISIBILITY_FEATURE)
     rows = []
-    for goal in tqdm(goals, desc="search statistics", file=sys.stderr):
-        for start in starts:
+    for start in tqdm(starts, desc="search statistics", file=sys.stderr):
+        # every search from one start, for every goal, meets the same nodes: the first exhaustive
+        # search, in three batches (one per level), leaves the others only look-ups
+        net, svm = Memoized(models.network_model), Memoized(models.svm_model)
+        for goal in goals:
             if start[vis] < goal.visible_min:
                 continue
             scored: dict[tuple, float] = {}
-            for name, threshold in searches:
+            found: dict[tuple, dict] = {}
+            for name, threshold in sorted(searches, key=lambda s: s[0] != "network exhaustive"):
                 try:
                     if name == "network exhaustive":
                         plan = exhaustive(net, goal, start, start, depth)
                     elif name == "svm":
-                        plan = best_first(models.svm_model, goal, start, start, depth, 0.0)
+                        plan = best_first(svm, goal, start, start, depth, 0.0)
                     else:
                         plan = best_first(net, goal, start, start, depth, threshold)
                 except NoPlanFound as err:
-                    rows.append(dict(goal=str(goal), search=name, threshold=threshold, found=False,
-                                     expanded=err.expanded, length=np.nan, plan_probability=np.nan,
-                                     predicted_success=0.0))
+                    found[name, threshold] = dict(goal=str(goal), search=name, threshold=threshold, found=False,
+                                                  expanded=err.expanded, length=np.nan, plan_probability=np.nan,
+                                                  predicted_success=0.0)
                     continue
                 if plan.actions not in scored:
                     # every plan, the SVM's too, is scored by the network's open-loop success probability
                     scored[plan.actions] = success_probability(net, goal, start, start, plan.actions)
-                rows.append(dict(goal=str(goal), search=name, threshold=threshold, found=True,
-                                 expanded=plan.expanded, length=len(plan), plan_probability=plan.probability,
-                                 predicted_success=scored[plan.actions]))
+                found[name, threshold] = dict(goal=str(goal), search=name, threshold=threshold, found=True,
+                                              expanded=plan.expanded, length=len(plan),
+                                              plan_probability=plan.probability,
+                                              predicted_success=scored[plan.actions])
+            rows.extend(found[search] for search in searches)
     per_state = pd.DataFrame(rows)
     summary = (per_state.groupby(["goal", "search", "threshold"], sort=False, dropna=False)
                .agg(states=("found", "size"), plan_found=("found", "mean"), nodes_expanded=("expanded", "mean"),
@@ -93,13 +99,15 @@ def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
                                            file=sys.stderr) as progress:
         for spec in scenes:
             goal = goals[spec.goal_index]
-            for policy, model, judge, search in policies:
-                perceive, _ = world.start(spec)  # the same scene, placement and noise for every policy
-                start_pose = world.scene.object_pose()
-                result = run_episode(world.scene, perceive, goal, policy, model, judge, plan.depth, search,
-                                     plan.replan, actions, spec.action_rng())
-                rows.append(episode_row(goal, spec, policy, result, start_pose))
-                progress.update()
+            # the same scene, placement and noise for every policy
+            with SharedScene(world.scene, *world.start(spec)) as scene:
+                start_pose = scene.object_pose()
+                for policy, model, judge, search in policies:
+                    scene.rewind()
+                    result = run_episode(scene, scene.perceive, goal, policy, model, judge, plan.depth, search,
+                                         plan.replan, actions, spec.action_rng())
+                    rows.append(episode_row(goal, spec, policy, result, start_pose))
+                    progress.update()
     return pd.DataFrame(rows)
 
 
