@@ -1,12 +1,14 @@
 """Compare one-step models on scenes the closed loop never meets, to choose among them honestly.
 
-    python benchmarks/select_plan_model.py experiment=paper [scenes_seed=1] [plan.models=[...] ...]
+    python benchmarks/select_plan_model.py experiment=paper [scenes_seed=1] [oracle=true] [plan.models=[...] ...]
 
 The closed loop's scenes derive from ``seed`` (``aff.plan.scenes``); these derive from
 ``scenes_seed`` instead, as many per goal, so a choice made here is not tuned to the scenes the
 report shows. Runs the network and SVM policies with each of ``plan.models`` (each with its
 own search, ``aff.plan.search.planner``) and the fixed policy on the same scenes, and prints
-the success rate per goal.
+the success rate per goal. ``oracle=true`` also runs the oracle on them (``aff.plan.oracle``,
+about as long again): what is achievable there, so that a goal on which no model can gain is
+not read as evidence against one.
 """
 
 from __future__ import annotations
@@ -22,16 +24,17 @@ from aff.paths import ExperimentPaths
 from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, policy_name, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import load_point
-from aff.plan.oracle import fixed_action
+from aff.plan.oracle import fixed_action, oracle_search
 from aff.plan.scenes import episode_scenes
 from aff.plan.search import planner
 
 
 def main(argv: list[str]) -> None:
-    options = dict(a.split("=", 1) for a in argv if a.split("=", 1)[0] in ("experiment", "scenes_seed"))
+    options = dict(a.split("=", 1) for a in argv if a.split("=", 1)[0] in ("experiment", "scenes_seed", "oracle"))
     overrides = [a for a in argv if "=" in a and a.split("=", 1)[0] not in options]
     cfg = validate(compose(options.get("experiment", "paper"), overrides))
     scenes_seed = int(options.get("scenes_seed", 1))
+    with_oracle = options.get("oracle", "false").lower() in ("true", "1", "yes")
     if scenes_seed == int(cfg.seed):
         raise SystemExit(f"scenes_seed={scenes_seed} is the closed loop's own seed; choose another")
     plan, exp = cfg.plan, ExperimentPaths.from_config(cfg)
@@ -57,6 +60,9 @@ def main(argv: list[str]) -> None:
                 result = run_episode(scene, scene.perceive, goal, "fixed", None, None, plan.depth, None, False,
                                      ACTIONS, fixed=lambda origin: fixed_action(goal, origin, cfg.sim.table))
                 rows.append(dict(goal=str(goal), policy="fixed", outcome=result.outcome, success=result.success))
+            if with_oracle:
+                result, _ = oracle_search(world.scene, *world.start(spec), goal, ACTIONS, plan.depth)
+                rows.append(dict(goal=str(goal), policy="oracle", outcome=result.outcome, success=result.success))
     table = pd.DataFrame(rows)
     table = table[table["outcome"] != "unseen"]
     rates = table.pivot_table(index="policy", columns="goal", values="success", aggfunc="mean", sort=False)
