@@ -62,6 +62,11 @@ def _without_docstrings(tree: ast.Module) -> ast.Module:
     return tree
 
 
+def _bookkeeping(name: str) -> bool:
+    """``name`` is one of BOOKKEEPING or inside one (``aff.apps.plan``), not merely named alike."""
+    return any(name == b or name.startswith(f"{b}.") for b in BOOKKEEPING)
+
+
 @functools.lru_cache(maxsize=None)
 def _module(name: str, package_dir: Path) -> tuple[str, frozenset[str]] | None:
     """(syntax tree without docstrings, as ``ast.dump``; the modules it imports) of ``name``."""
@@ -79,7 +84,7 @@ def modules(entry: str, package_dir: Path = PACKAGE_DIR) -> dict[str, str]:
     todo = [entry]
     while todo:
         name = todo.pop()
-        if name in out or (name != entry and name.startswith(BOOKKEEPING)):
+        if name in out or (name != entry and _bookkeeping(name)):
             continue
         found = _module(name, package_dir)
         if found is not None:
