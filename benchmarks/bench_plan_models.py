@@ -41,7 +41,7 @@ def main(argv: list[str]) -> None:
     cfg = validate(compose(experiment, overrides))
     plan, exp = cfg.plan, ExperimentPaths.from_config(cfg)
     point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
-    models = {name: point.one_step(name, plan.min_branch_count, plan.visible_min) for name in ("paper", "conditioned")}
+    models = {name: point.one_step(name, plan) for name in ("paper", "conditioned")}
 
     def most_probable(m, goal, origin, start, depth):
         return best_first(m, goal, origin, start, depth, plan.threshold)

@@ -41,7 +41,7 @@ def main(argv: list[str]) -> None:
     point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
     policies = {}
     for name in plan.models:
-        m = point.one_step(name, plan.min_branch_count, plan.visible_min)
+        m = point.one_step(name, plan)
         for kind in PLANNERS:
             policies[policy_name(kind, name)] = (getattr(m, f"{kind}_model"), m.network_model,
                                                  planner(name, plan.threshold))

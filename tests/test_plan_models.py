@@ -1,4 +1,4 @@
-"""The one-step models (paper, conditioned), the fixed policy and the oracle's summary, on
+"""The one-step models (paper, conditioned, local), the fixed policy and the oracle's summary, on
 hand-built numbers and a synthetic world whose answer is known."""
 
 import numpy as np
@@ -7,7 +7,15 @@ import pytest
 
 from aff.plan.closed_loop import run_episode
 from aff.plan.goals import Goal
-from aff.plan.model import InView, NetworkModel, conditioned_effects, effect_prototypes, seen_extent
+from aff.plan.model import (
+    InView,
+    Local,
+    NearestEffects,
+    NetworkModel,
+    conditioned_effects,
+    effect_prototypes,
+    seen_extent,
+)
 from aff.plan.oracle import fixed_action
 from aff.plan.report import UpperBoundViolated, closed_loop_summary
 from aff.plan.search import best_first, planner
@@ -130,10 +138,12 @@ def _models():
     conditioned = InView(NetworkModel(table, categorize, conditioned_effects(effects, labels, objects, actions, 2,
                                                                              len(ACTIONS), 6, min_count=5),
                                       ACTIONS, keep_category=True), LAYOUT, extent, visible_min=0.5)
-    return {"paper": paper, "conditioned": conditioned}
+    near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 6, k=20)
+    local = InView(Local(conditioned.base, near, prior_weight=10.0), LAYOUT, extent, visible_min=0.5)
+    return {"paper": paper, "conditioned": conditioned, "local": local}
 
 
-def test_the_conditioned_model_is_never_worse_than_the_papers_in_a_known_world():
+def test_the_conditioned_and_local_models_are_never_worse_than_the_papers_in_a_known_world():
     goals = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
              Goal("lifted", 0.05, LAYOUT), Goal("gone", 0.0, LAYOUT)]
     starts = _starts(np.random.default_rng(1), 40)
@@ -149,6 +159,7 @@ def test_the_conditioned_model_is_never_worse_than_the_papers_in_a_known_world()
             success[name, goal.kind] = wins / len(starts)
     for goal in goals:
         assert success["conditioned", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
+        assert success["local", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
     # where the paper's mean effect misleads: a box needs three pushes to fall off, and
     # only the conditioned model knows a box's push is 10 cm and where the table ends
     assert success["conditioned", "gone"] > success["paper", "gone"] + 0.1, success

@@ -88,10 +88,11 @@ def test_stage_writes_every_table(planned):
 def test_closed_loop_table_has_every_goal_and_policy(planned):
     _, out = planned
     summary = pd.read_csv(out / "closed_loop.csv")
-    policies = ["network/paper", "svm/paper", "network/conditioned", "svm/conditioned", "random", "fixed", "oracle"]
+    policies = ["network/paper", "svm/paper", "network/conditioned", "svm/conditioned", "network/local", "svm/local",
+                "random", "fixed", "oracle"]
     overall = summary[summary["object_type"] == "all"]
     assert list(overall["policy"]) == policies * 2
-    assert overall["goal"].str.split().str[0].tolist() == ["left"] * 7 + ["gone"] * 7
+    assert overall["goal"].str.split().str[0].tolist() == ["left"] * len(policies) + ["gone"] * len(policies)
     for rate in ("success_rate", "pose_success_rate", "achievable"):
         assert ((summary[rate] >= 0) & (summary[rate] <= 1)).all()
     episodes = pd.read_csv(out / "episodes.csv")

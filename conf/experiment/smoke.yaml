@@ -9,6 +9,8 @@ sim:
 plan:
   search_states: 10
   episodes: 1
+  # 48 interactions: about 9 train interactions per action
+  neighbours: 5
 
 # a 2 x 2 grid around the paper's point keeps the sweep (and its summary) in the smoke run
 sweep:

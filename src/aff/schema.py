@@ -55,7 +55,7 @@ ObjectType = Literal[OBJECT_TYPES]  # type: ignore[valid-type]
 Action = Literal[ACTIONS]  # type: ignore[valid-type]
 GoalKind = Literal["left", "right", "farther", "lifted", "gone"]
 GOAL_KINDS: tuple[str, ...] = get_args(GoalKind)
-PlanModel = Literal["paper", "conditioned"]
+PlanModel = Literal["paper", "conditioned", "local"]
 PLAN_MODELS: tuple[str, ...] = get_args(PlanModel)
 
 
@@ -465,18 +465,27 @@ class Plan(Section):
     """closed-loop episodes per goal and policy, each on a fresh random scene"""
     replan: bool = True
     """re-plan from the perceived state after every executed action (else run the plan open-loop)"""
-    models: distinct_list(PlanModel) = ["paper", "conditioned"]
+    models: distinct_list(PlanModel) = ["paper", "conditioned", "local"]
     """one-step models the network and SVM policies plan with, side by side (aff.plan.model).
     paper: as in [29], a branch adds its effect category's mean effect, and the search follows
     the most probable branch sequence, pruned at `threshold`; conditioned: the mean effect of
     the (object category, action, effect category), the object keeps its category along a
     predicted path, an object predicted beyond where objects were seen on the table (the train
     split's perceived centres) is gone, and the plan is
-    the action sequence most likely to reach the goal over every branch. The first model also
-    gives the search statistics."""
+    the action sequence most likely to reach the goal over every branch; local: the conditioned
+    model, with each branch's next state and p(e | state, a) from the `neighbours` train
+    interactions of the action nearest the state (the network's p(e | o, a) as a prior worth
+    `prior_weight` of them). The first model also gives the search statistics."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
-    """conditioned: an (object category, action, effect category) needs this many train
+    """conditioned and local: an (object category, action, effect category) needs this many train
     interactions for a mean effect of its own, else (action, effect category)'s is used"""
+    neighbours: Annotated[int, Field(ge=1)] = 30
+    """local: the train interactions of each action whose start states lie nearest the state
+    (standardised features); a branch's next state adds the mean effect of those of them that
+    ended in its effect category, and its probability counts them (prior_weight)"""
+    prior_weight: Annotated[float, Field(ge=0)] = 10.0
+    """local: the network's p(e | o, a) counts as this many neighbours: p(e | state, a) =
+    (prior_weight p(e | o, a) + neighbours with e) / (prior_weight + neighbours)"""
 
 
 class Tracking(Section):

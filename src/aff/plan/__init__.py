@@ -2,7 +2,7 @@
 
 - ``goals``: goal regions in feature space (left / right / farther / lifted / gone).
 - ``model``: the one-step model protocol, its network and deterministic (SVM) forms, and
-  the ``paper`` and ``conditioned`` ways of predicting the next state.
+  the ``paper``, ``conditioned`` and ``local`` ways of predicting the next state.
 - ``search``: best-first planning in perceptual space as in [29], exhaustive search, the
   action sequence most likely to succeed, open-loop success probability.
 - ``learned``: a sweep point's learned models as one-step models.

@@ -29,6 +29,8 @@ from aff.plan.goals import FeatureLayout
 from aff.plan.model import (
     DeterministicModel,
     InView,
+    Local,
+    NearestEffects,
     NetworkModel,
     OneStepModel,
     conditioned_effects,
@@ -90,17 +92,22 @@ class LearnedPoint:
     svm_predict: Callable[[np.ndarray, np.ndarray], np.ndarray]
     object_k: int
 
-    def one_step(self, model: str = "paper", min_branch_count: int = 1, visible_min: float = 0.5) -> LearnedModels:
-        """The network and SVM one-step models of ``model`` (one of ``aff.schema.PLAN_MODELS``);
-        ``conditioned`` also reads ``min_branch_count`` and ``visible_min`` (``aff.plan.model.InView``,
-        over the train split's ``seen_extent``)."""
+    def one_step(self, model: str = "paper", plan=None) -> LearnedModels:
+        """The network and SVM one-step models of ``model`` (one of ``aff.schema.PLAN_MODELS``).
+        The models beyond the paper's read the ``plan`` config section: ``conditioned`` its
+        ``min_branch_count`` and ``visible_min`` (``aff.plan.model.InView``, over the train split's
+        ``seen_extent``), ``local`` these and ``neighbours`` and ``prior_weight``
+        (``aff.plan.model.Local``)."""
         if model not in PLAN_MODELS:
             raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
+        if model != "paper" and plan is None:
+            raise ValueError(f"plan model {model!r} needs the plan config section (min_branch_count, visible_min, ...)")
         df, names = self.features, self.layout.names
         n_effects = self.network.cardinality["effect"]
         train = train_mask(df)
         train_effects = df.loc[train, effect_columns(df)].to_numpy(dtype=np.float64)
         train_labels = self.effect_labels[train]
+        train_actions = action_index(df)[train]
         if model == "paper":
             effects = effect_prototypes(train_effects, train_labels, n_effects)
         else:
@@ -109,19 +116,26 @@ class LearnedPoint:
             if objects.isna().any():
                 raise ValueError(f"{self.object_categories}: no object category for some interactions; "
                                  "rerun learn_point")
-            effects = conditioned_effects(train_effects, train_labels, objects.to_numpy(dtype=np.int64)[train],
-                                          action_index(df)[train], self.object_k, len(ACTIONS), n_effects,
-                                          min_branch_count)
-        keep = model == "conditioned"
+            train_objects = objects.to_numpy(dtype=np.int64)[train]
+            effects = conditioned_effects(train_effects, train_labels, train_objects, train_actions, self.object_k,
+                                          len(ACTIONS), n_effects, plan.min_branch_count)
+        keep = model != "paper"
         network_model = NetworkModel.from_network(self.network, self.object_k, self.categorize, effects, ACTIONS, keep)
         svm_model = DeterministicModel(self.svm_predict, effects, ACTIONS, self.categorize, keep)
-        if model == "conditioned":
-            # learning reads init and effect columns: final = init + effect (the vanished-effect
-            # views change only the rows whose object vanished, which seen_extent leaves out)
-            init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
-            final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
-            extent = seen_extent(init, final, self.layout, visible_min)
-            network_model, svm_model = (InView(m, self.layout, extent, visible_min) for m in (network_model, svm_model))
+        if model == "paper":
+            return LearnedModels(network=self.network, network_model=network_model, svm_model=svm_model,
+                                 layout=self.layout, features=df)
+        # learning reads init and effect columns: final = init + effect (the vanished-effect
+        # views change only the rows whose object vanished, which seen_extent leaves out)
+        init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
+        final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
+        if model == "local":
+            near = NearestEffects.fit(init, train_effects, train_labels, train_actions, len(ACTIONS), n_effects,
+                                      plan.neighbours)
+            network_model = Local(network_model, near, plan.prior_weight)
+            svm_model = Local(svm_model, near, None)
+        extent = seen_extent(init, final, self.layout, plan.visible_min)
+        network_model, svm_model = (InView(m, self.layout, extent, plan.visible_min) for m in (network_model, svm_model))
         return LearnedModels(network=self.network, network_model=network_model, svm_model=svm_model,
                              layout=self.layout, features=df)
 

@@ -19,6 +19,11 @@ The predicted next state (``plan.model``):
   object was seen on the table (``seen_extent``) is not visible, and an object no longer
   visible has no next state.
 
+- ``local``: the conditioned model, with each branch's next state and probability taken from
+  the train interactions of the action whose start states lie nearest the state (``Local``,
+  ``NearestEffects``): what an action does then depends on where the object stands and how it
+  is turned, not only on its category, and so does what the next action can do.
+
 With ``paper`` the predicted state is categorised again before the next step, as in [29].
 A search asks the model for the one that applies from its start state (``given``).
 """
@@ -189,6 +194,105 @@ class DeterministicModel:
         categories = (np.zeros(n, dtype=int) if self.categorize is None
                       else np.asarray(self.categorize(states), dtype=int))
         return proba.reshape(n, n_actions, -1), states[:, None, None, :] + _lookup(self.effects, categories)
+
+
+_QUERY_CHUNK = 256
+
+
+@dataclass
+class NearestEffects:
+    """What the ``k`` train interactions of each action whose start states lie nearest a state did:
+    how many ended in each effect category, and their mean effect per category.
+
+    Distances are Euclidean over the standardised start features (each column scaled by its
+    train-split spread), so position and shape count alike. Brute force over every train start
+    state of the action: the planner asks for a few thousand states per search, and a k-d tree
+    does no better than a matrix product in 43 dimensions.
+    """
+
+    starts: tuple[np.ndarray, ...]  # per action: standardised train start states (n_a, F)
+    effects: tuple[np.ndarray, ...]  # per action: their effect vectors (n_a, F)
+    labels: tuple[np.ndarray, ...]  # per action: their effect categories (n_a,)
+    mean: np.ndarray  # (F,) standardisation
+    scale: np.ndarray  # (F,)
+    n_effects: int
+    k: int
+
+    @classmethod
+    def fit(cls, starts: np.ndarray, effects: np.ndarray, labels: np.ndarray, actions: np.ndarray,
+            n_actions: int, n_effects: int, k: int) -> "NearestEffects":
+        starts, effects = np.asarray(starts, dtype=float), np.asarray(effects, dtype=float)
+        labels, actions = np.asarray(labels, dtype=int), np.asarray(actions, dtype=int)
+        if not starts.shape == effects.shape or not labels.shape == actions.shape == (len(starts),):
+            raise ValueError(f"start states and effects must be (n, features) with one effect and action label "
+                             f"each; got {starts.shape}, {effects.shape}, {labels.shape} and {actions.shape}")
+        if labels.size and not 0 <= labels.min() <= labels.max() < n_effects:
+            raise ValueError(f"effect labels span [{labels.min()}, {labels.max()}]; expected [0, {n_effects})")
+        counts = np.bincount(actions, minlength=n_actions)
+        if len(counts) > n_actions or counts.min() < k:
+            raise ValueError(f"train interactions per action {counts.tolist()}: each of the {n_actions} actions "
+                             f"needs at least k = {k} for its nearest neighbours")
+        mean, spread = starts.mean(axis=0), starts.std(axis=0)
+        scale = np.where(spread > 0, spread, 1.0)  # a constant feature counts for nothing
+        z = (starts - mean) / scale
+        by = [actions == a for a in range(n_actions)]
+        # distances in float32, twice as fast: only neighbours at distances equal to float32 precision may swap
+        return cls(tuple(z[m].astype(np.float32) for m in by), tuple(effects[m] for m in by),
+                   tuple(labels[m] for m in by), mean, scale, n_effects, k)
+
+    def __call__(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For states (n, F): neighbour counts per effect category (n, A, E) and their mean effect
+        per category (n, A, E, F), zero where a category has no neighbour."""
+        z = ((np.asarray(states, dtype=float) - self.mean) / self.scale).astype(np.float32)
+        n, n_actions = len(z), len(self.starts)
+        counts = np.zeros((n, n_actions, self.n_effects))
+        means = np.zeros((n, n_actions, self.n_effects, self.mean.shape[0]))
+        for a, (x, effects, labels) in enumerate(zip(self.starts, self.effects, self.labels)):
+            norms = (x * x).sum(axis=1)
+            for lo in range(0, n, _QUERY_CHUNK):  # a chunk's distances to every start: 8 MB for 4,000 starts
+                q = z[lo:lo + _QUERY_CHUNK]
+                d2 = (q * q).sum(axis=1)[:, None] - 2.0 * q @ x.T + norms[None, :]
+                near = np.argpartition(d2, self.k - 1, axis=1)[:, :self.k]  # (chunk, k)
+                onehot = (labels[near][..., None] == np.arange(self.n_effects)).astype(float)  # (chunk, k, E)
+                counts[lo:lo + len(q), a] = onehot.sum(axis=1)
+                means[lo:lo + len(q), a] = np.einsum("qke,qkf->qef", onehot, effects[near])
+        means = np.divide(means, counts[..., None], out=means, where=counts[..., None] > 0)
+        return counts, means
+
+
+@dataclass
+class Local:
+    """``base`` (the conditioned model) with what its prediction leaves out: where the object
+    stands and how it is turned. A branch's next state adds the mean effect of the nearest train
+    interactions of the action that ended in its effect category (``NearestEffects``; ``base``'s
+    where none did), so a push predicted for a ball near the table's edge is the push that such
+    balls had, and what the next action can do depends on the state it predicts.
+
+    ``prior_weight``: p(e | state, a) = (w p_base(e | state, a) + neighbours with e) / (w + k), the
+    base's (the network's) estimate as a Dirichlet prior of weight w over the k neighbours' counts;
+    None keeps the base's probabilities (the SVM's single predicted category).
+    """
+
+    base: OneStepModel
+    neighbours: NearestEffects
+    prior_weight: float | None
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        return self.base.actions
+
+    def given(self, start: np.ndarray) -> "Local":
+        return replace(self, base=self.base.given(start))
+
+    def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        states = np.asarray(states, dtype=float)
+        proba, children = self.base.branches(states)
+        counts, means = self.neighbours(states)
+        children = np.where(counts[..., None] > 0, states[:, None, None, :] + means, children)
+        if self.prior_weight is not None:
+            w = self.prior_weight
+            proba = (w * proba + counts) / (w + self.neighbours.k)
+        return proba, children
 
 
 def seen_extent(init_states: np.ndarray, final_states: np.ndarray, layout: "FeatureLayout",

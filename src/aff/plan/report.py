@@ -93,7 +93,11 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         f"where it has at least {plan.min_branch_count} train interactions, the object keeps its category along "
         "the predicted path, an object whose predicted centre lies beyond where objects were seen on the table "
         "(train split) is gone, and the "
-        "plan is the action sequence most likely to reach the goal summed over every branch.",
+        "plan is the action sequence most likely to reach the goal summed over every branch;",
+        f"- `local`: the conditioned model, but a branch adds the mean effect of the {plan.neighbours} train "
+        "interactions of the action whose start states lie nearest the state (standardised features) that ended "
+        "in its effect category, and its probability counts them, with the network's p(e | o, a) as a prior "
+        f"worth {plan.prior_weight:g} of them (the SVM keeps its own single category).",
         "",
         f"### Search on test-split start states (predicted, no simulation; model `{plan.models[0]}`)",
         "",

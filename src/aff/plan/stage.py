@@ -128,7 +128,7 @@ def run_planning(cfg, exp: ExperimentPaths) -> None:
     MLflow (when ``tracking.enabled``)."""
     plan = cfg.plan
     point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
-    models = {name: point.one_step(name, plan.min_branch_count, plan.visible_min) for name in plan.models}
+    models = {name: point.one_step(name, plan) for name in plan.models}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, next(iter(models.values())).layout,
                        plan.visible_min)
     # the paper's claim about pruning, with the first model (the paper's by default)

@@ -1,0 +1,130 @@
+"""The local one-step model (``aff.plan.model.NearestEffects``, ``Local``): neighbour counts and
+means by hand, the network as a Dirichlet prior, and a synthetic world whose answer is known,
+where what a push does to an object's shape decides whether it can be lifted next."""
+
+import numpy as np
+import pytest
+
+from aff.plan.closed_loop import run_episode
+from aff.plan.goals import Goal
+from aff.plan.model import InView, Local, NearestEffects, NetworkModel, conditioned_effects, seen_extent
+from aff.plan.search import planner
+from test_plan_core import ACTIONS, LAYOUT, shift, state
+
+
+def test_nearest_effects_count_and_average_the_k_nearest_starts_of_each_action_by_hand():
+    # 1-d states; action 0 starts at 0, 1, 10 (effects 1, 2, 3; categories 0, 1, 1), action 1 at 5, 6
+    starts = np.array([[0.0], [1.0], [10.0], [5.0], [6.0]])
+    effects = np.array([[1.0], [2.0], [3.0], [7.0], [8.0]])
+    labels = np.array([0, 1, 1, 0, 0])
+    actions = np.array([0, 0, 0, 1, 1])
+    near = NearestEffects.fit(starts, effects, labels, actions, n_actions=2, n_effects=2, k=2)
+    counts, means = near(np.array([[0.2], [9.0]]))
+    assert counts.shape == (2, 2, 2) and means.shape == (2, 2, 2, 1)
+    assert counts[0, 0].tolist() == [1, 1] and means[0, 0, :, 0].tolist() == [1.0, 2.0]  # starts 0 and 1
+    assert counts[1, 0].tolist() == [0, 2] and means[1, 0, :, 0].tolist() == [0.0, 2.5]  # starts 10 and 1
+    assert counts[0, 1].tolist() == [2, 0] and means[0, 1, 0, 0] == 7.5  # action 1 has only two
+    with pytest.raises(ValueError, match=r"train interactions per action \[3, 2\]: each of the 2 actions needs "
+                                         r"at least k = 3"):
+        NearestEffects.fit(starts, effects, labels, actions, n_actions=2, n_effects=2, k=3)
+    with pytest.raises(ValueError, match=r"effect labels span \[0, 1\]; expected \[0, 1\)"):
+        NearestEffects.fit(starts, effects, labels, actions, n_actions=2, n_effects=1, k=2)
+
+
+def test_local_takes_the_network_as_a_prior_over_the_neighbours_counts():
+    starts = np.stack([state(x=0.0), state(x=0.01), state(x=0.3)] * len(ACTIONS))
+    actions = np.repeat(np.arange(len(ACTIONS)), 3)
+    labels = np.tile([0, 0, 1], len(ACTIONS))
+    effects = np.stack([shift(dy=0.05), shift(dy=0.07), shift()] * len(ACTIONS))
+    near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 2, k=2)
+    table = np.full((1, len(ACTIONS), 2), 0.5)
+    network = NetworkModel(table, lambda s: np.zeros(len(s), dtype=int), np.stack([shift(dy=0.1), shift()]), ACTIONS)
+    proba, children = Local(network, near, prior_weight=2.0).branches(state(x=0.0)[None])
+    # both neighbours (x = 0, 0.01) moved 5 and 7 cm: (2 * 0.5 + 2) / 4 and (2 * 0.5 + 0) / 4
+    assert proba[0, 0].tolist() == pytest.approx([0.75, 0.25])
+    moved = LAYOUT.centre(children[0, 0], "y")
+    assert moved[0] == pytest.approx(0.06)  # the neighbours' mean effect
+    assert moved[1] == pytest.approx(0.0)   # no neighbour had effect 1: the network's own prototype
+    kept, _ = Local(network, near, prior_weight=None).branches(state(x=0.0)[None])
+    assert kept[0, 0].tolist() == [0.5, 0.5]
+
+
+# --------------------------------------------------------------- a world with handles
+
+HANDLE = LAYOUT.names.index("polar_01")  # +1: the handle faces away from the hand, the grasp holds
+
+
+class HandleWorld:
+    """A box whose handle decides a lift: it holds (6 cm up) only with the handle turned away
+    (polar_01 = +1). A push moves the box 10 cm; pushing it to the left turns the handle away,
+    the other pushes leave it. Effect categories: 0-2 moved by push_left / push_right /
+    push_forward, 3 lifted, 4 nothing."""
+
+    DIRECTION = {"push_left": (0.0, 1.0), "push_right": (0.0, -1.0), "push_forward": (1.0, 0.0)}
+
+    def __init__(self, start):
+        self.state = np.array(start, dtype=float)
+
+    def effect(self, action):
+        if action == "lift":
+            return (3, shift(dz=0.06)) if self.state[HANDLE] > 0 else (4, shift())
+        dx, dy = (0.10 * d for d in self.DIRECTION[action])
+        e = shift(dx=dx, dy=dy)
+        if action == "push_left":
+            e[HANDLE] = 1.0 - self.state[HANDLE]
+        return ACTIONS.index(action), e
+
+    def execute(self, action):
+        self.state = self.state + self.effect(action)[1]
+
+    def object_pose(self):
+        return (LAYOUT.centre(self.state, "x"), LAYOUT.centre(self.state, "y"), 0.0, 0.0, 0.0, 0.0, 1.0)
+
+
+def _box(rng):
+    s = state(x=float(rng.uniform(-0.2, 0.2)), y=float(rng.uniform(-0.2, 0.2)), kind=1.0)
+    s[HANDLE] = float(rng.choice([-1.0, 1.0]))
+    return s
+
+
+def _handle_models():
+    rng = np.random.default_rng(0)
+    rows = [(ACTIONS.index(a), *HandleWorld(start).effect(a), start)
+            for start in [_box(rng) for _ in range(400)] for a in ACTIONS]
+    actions, labels = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+    effects, starts = np.stack([r[2] for r in rows]), np.stack([r[3] for r in rows])
+    objects = np.zeros(len(rows), dtype=int)  # one object category: the network cannot tell the handles apart
+    counts = np.zeros((1, len(ACTIONS), 5))
+    np.add.at(counts, (objects, actions, labels), 1)
+    one = lambda s: np.zeros(len(s), dtype=int)  # noqa: E731
+    network = NetworkModel(counts / counts.sum(axis=2, keepdims=True), one,
+                           conditioned_effects(effects, labels, objects, actions, 1, len(ACTIONS), 5, min_count=5),
+                           ACTIONS, keep_category=True)
+    extent = seen_extent(starts, starts + effects, LAYOUT, visible_min=0.5)
+    near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 5, k=15)
+    return {"conditioned": InView(network, LAYOUT, extent, 0.5),
+            "local": InView(Local(network, near, prior_weight=5.0), LAYOUT, extent, 0.5)}
+
+
+def test_the_local_model_turns_the_handle_before_lifting_and_loses_nothing_elsewhere():
+    goals = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
+             Goal("lifted", 0.05, LAYOUT)]
+    rng = np.random.default_rng(1)
+    starts = [_box(rng) for _ in range(40)]
+    success, first = {}, {}
+    for name, model in _handle_models().items():
+        for goal in goals:
+            results = []
+            for start in starts:
+                world = HandleWorld(start)
+                results.append(run_episode(world, lambda w=world: w.state.copy(), goal, f"network/{name}", model,
+                                           model, depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS))
+            success[name, goal.kind] = np.mean([r.success for r in results])
+            first[name, goal.kind] = [r.actions[:1] for r in results]
+    for goal in goals:
+        assert success["local", goal.kind] >= success["conditioned", goal.kind], (goal.kind, success)
+    # every box can be lifted, after a push to the left when its handle faces the hand
+    assert success["local", "lifted"] == 1.0
+    assert success["conditioned", "lifted"] == pytest.approx(np.mean([s[HANDLE] > 0 for s in starts]))
+    turned = [a for a, s in zip(first["local", "lifted"], starts) if s[HANDLE] < 0]
+    assert turned and all(a == ("push_left",) for a in turned)
