@@ -21,8 +21,8 @@ The predicted next state (``plan.model``):
 
 - ``local``: the conditioned model, with each branch's next state and probability taken from
   the train interactions of the action whose start states lie nearest the state (``Local``,
-  ``NearestEffects``): what an action does then depends on where the object stands and how it
-  is turned, not only on its category, and so does what the next action can do.
+  ``NearestEffects``): what an action does then depends on the whole perceived state, its
+  position and shape features, not only on its category, and so does what the next action can do.
 
 With ``paper`` the predicted state is categorised again before the next step, as in [29].
 A search asks the model for the one that applies from its start state (``given``).
@@ -249,7 +249,7 @@ class NearestEffects:
         means = np.zeros((n, n_actions, self.n_effects, self.mean.shape[0]))
         for a, (x, effects, labels) in enumerate(zip(self.starts, self.effects, self.labels)):
             norms = (x * x).sum(axis=1)
-            for lo in range(0, n, _QUERY_CHUNK):  # a chunk's distances to every start: 8 MB for 4,000 starts
+            for lo in range(0, n, _QUERY_CHUNK):  # a chunk's float32 distances: 8 MB for 7,500 starts
                 q = z[lo:lo + _QUERY_CHUNK]
                 d2 = (q * q).sum(axis=1)[:, None] - 2.0 * q @ x.T + norms[None, :]
                 near = np.argpartition(d2, self.k - 1, axis=1)[:, :self.k]  # (chunk, k)
@@ -263,10 +263,11 @@ class NearestEffects:
 @dataclass
 class Local:
     """``base`` (the conditioned model) with what its prediction leaves out: where the object
-    stands and how it is turned. A branch's next state adds the mean effect of the nearest train
-    interactions of the action that ended in its effect category (``NearestEffects``; ``base``'s
-    where none did), so a push predicted for a ball near the table's edge is the push that such
-    balls had, and what the next action can do depends on the state it predicts.
+    stands and what its shape features say. A branch's next state adds the mean effect of the
+    nearest train interactions of the action that ended in its effect category
+    (``NearestEffects``; ``base``'s where none did), so a push predicted for a ball near the
+    table's edge is the push that such balls had, and what the next action can do depends on
+    the state it predicts.
 
     ``prior_weight``: p(e | state, a) = (w p_base(e | state, a) + neighbours with e) / (w + k), the
     base's (the network's) estimate as a Dirichlet prior of weight w over the k neighbours' counts;
