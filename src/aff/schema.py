@@ -465,7 +465,7 @@ class Plan(Section):
     """closed-loop episodes per goal and policy, each on a fresh random scene"""
     replan: bool = True
     """re-plan from the perceived state after every executed action (else run the plan open-loop)"""
-    models: distinct_list(PlanModel) = ["paper", "conditioned", "local"]
+    models: distinct_list(PlanModel) = ["paper", "local"]
     """one-step models the network and SVM policies plan with, side by side (aff.plan.model).
     paper: as in [29], a branch adds its effect category's mean effect, and the search follows
     the most probable branch sequence, pruned at `threshold`; conditioned: the mean effect of
@@ -475,7 +475,9 @@ class Plan(Section):
     the action sequence most likely to reach the goal over every branch; local: the conditioned
     model, with each branch's next state and p(e | state, a) from the `neighbours` train
     interactions of the action nearest the state (the network's p(e | o, a) as a prior worth
-    `prior_weight` of them). The first model also gives the search statistics."""
+    `prior_weight` of them). The first model also gives the search statistics. By default the
+    paper's model and local, the best measured (README, "Closed loop"); conditioned, which
+    local extends, on request."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
     """conditioned and local: an (object category, action, effect category) needs this many train
     interactions for a mean effect of its own, else (action, effect category)'s is used"""

@@ -130,7 +130,7 @@ LONGEST_S = {  # paper scale, the fresh-clone run of 2026-12-14 (README, "Time o
     "evaluate_point": 24,
     "summarize": 6,
     "oracle": 113,
-    "plan": 153,               # three plan.models (local the third), 2026-12-21: a machine 1.73x slower
+    "plan": 86,                # plan.models paper and local, 2026-12-21 beside another job (a slower machine)
     "factor_nodes": 5,
     "learn_structure": 11,
     "compare_structures": 3,
