@@ -1,10 +1,12 @@
 """Autoencoder: layer widths, reconstruction of a 2-D manifold, determinism, persistence."""
 
+import copy
+
 import numpy as np
 import pytest
 import torch
 
-from aff.learn.autoencoder import AutoencoderEmbedding, layer_widths
+from aff.learn.autoencoder import AutoencoderEmbedding, _flat_parameters, _Network, layer_widths
 
 FAST = dict(batch_size=64, max_epochs=60, patience=10, lr=3e-3, progress=False)
 
@@ -76,3 +78,23 @@ def test_constant_columns_are_standardised_without_nan():
     X[:, 0] = 1.0  # e.g. initial visibility, always 1
     model = AutoencoderEmbedding(bottleneck=3, max_epochs=3, progress=False).fit(X)
     assert np.isfinite(model.transform(X)).all()
+
+
+
+@pytest.mark.parametrize("optimizer", [torch.optim.Adam, torch.optim.SGD])
+def test_one_flat_parameter_trains_bit_for_bit_like_separate_ones(optimizer):
+    torch.manual_seed(0)
+    apart = _Network([6, 3, 2], "relu")
+    start = copy.deepcopy(apart)
+    flat_net = copy.deepcopy(apart)
+    flat = _flat_parameters(flat_net)
+    optims = optimizer(apart.parameters(), lr=0.01), optimizer([flat], lr=0.01)
+    for batch in torch.randn(5, 8, 6, generator=torch.Generator().manual_seed(1)):
+        optims[0].zero_grad()
+        flat.grad.zero_()
+        for net, optim in zip((apart, flat_net), optims):
+            torch.nn.functional.mse_loss(net(batch), batch).backward()
+            optim.step()
+    for a, b, before in zip(apart.parameters(), flat_net.parameters(), start.parameters()):
+        assert torch.equal(a, b)
+        assert not torch.equal(b, before)  # the views' gradients reached the flat optimiser
