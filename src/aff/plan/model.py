@@ -211,6 +211,7 @@ class NearestEffects:
     """
 
     starts: tuple[np.ndarray, ...]  # per action: standardised train start states (n_a, F)
+    norms: tuple[np.ndarray, ...]  # per action: their squared norms (n_a,), half a small batch's time if recomputed
     effects: tuple[np.ndarray, ...]  # per action: their effect vectors (n_a, F)
     labels: tuple[np.ndarray, ...]  # per action: their effect categories (n_a,)
     mean: np.ndarray  # (F,) standardisation
@@ -237,7 +238,8 @@ class NearestEffects:
         z = (starts - mean) / scale
         by = [actions == a for a in range(n_actions)]
         # distances in float32, twice as fast: only neighbours at distances equal to float32 precision may swap
-        return cls(tuple(z[m].astype(np.float32) for m in by), tuple(effects[m] for m in by),
+        per_action = tuple(z[m].astype(np.float32) for m in by)
+        return cls(per_action, tuple((x * x).sum(axis=1) for x in per_action), tuple(effects[m] for m in by),
                    tuple(labels[m] for m in by), mean, scale, n_effects, k)
 
     def __call__(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -247,8 +249,7 @@ class NearestEffects:
         n, n_actions = len(z), len(self.starts)
         counts = np.zeros((n, n_actions, self.n_effects))
         means = np.zeros((n, n_actions, self.n_effects, self.mean.shape[0]))
-        for a, (x, effects, labels) in enumerate(zip(self.starts, self.effects, self.labels)):
-            norms = (x * x).sum(axis=1)
+        for a, (x, norms, effects, labels) in enumerate(zip(self.starts, self.norms, self.effects, self.labels)):
             for lo in range(0, n, _QUERY_CHUNK):  # a chunk's float32 distances: 8 MB for 7,500 starts
                 q = z[lo:lo + _QUERY_CHUNK]
                 d2 = (q * q).sum(axis=1)[:, None] - 2.0 * q @ x.T + norms[None, :]
