@@ -63,8 +63,9 @@ def _stack(widths: list[int], activation: str) -> nn.Sequential:
 def _flat_parameters(module: nn.Module) -> nn.Parameter:
     """One parameter holding all of ``module``'s, which become views of it, with one gradient
     buffer that their gradients accumulate into: the optimiser then updates one tensor instead
-    of 16, which is 40 % of a training step on a network this small. Adam and SGD are
-    elementwise, so the weights are bit for bit those of updating each tensor apart."""
+    of one per weight and bias (16 at the paper's bottleneck), whose loop was nearly half of a
+    training step on a network this small. Adam and SGD are elementwise, so the weights are
+    bit for bit those of updating each tensor apart."""
     params = list(module.parameters())
     flat = nn.Parameter(torch.cat([p.detach().reshape(-1) for p in params]))
     flat.grad = torch.zeros_like(flat)
