@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+
+from dry_run import dry_run_jobs
 
 ROOT = Path(__file__).resolve().parents[1]
 PROFILES = ROOT / "workflow" / "profiles"
@@ -31,32 +31,18 @@ def test_slurm_profile_never_asks_sacct():
     assert slurm["executor"] == "slurm" and slurm["slurm-status-command"] == "squeue"
 
 
-def _dry_run_jobs(*config: str) -> list[tuple[str, int, dict[str, str]]]:
-    """(rule, threads, resources) of every job of a dry run."""
-    done = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--config", *config], cwd=ROOT,
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr[-3000:]
-    jobs = []
-    for rule, block in re.findall(r"^(?:local)?rule (\w+):\n((?:    .*\n)*)", done.stdout, re.M):
-        threads = re.search(r"^    threads: (\d+)$", block, re.M)  # shown only when above 1
-        resources = re.search(r"^    resources: (.*)$", block, re.M).group(1)
-        jobs.append((rule, int(threads.group(1)) if threads else 1,
-                     dict(item.split("=", 1) for item in resources.split(", "))))
-    return jobs
-
-
 @pytest.mark.slow
 def test_every_rule_declares_memory_runtime_and_cpus_equal_to_its_threads(tmp_path):
     from synthetic_datasets import write_icub
 
     data = write_icub(tmp_path / "icub")
-    jobs = (_dry_run_jobs("experiment=smoke") + _dry_run_jobs("experiment=smoke", "study=smoke")
-            + _dry_run_jobs("dataset=icub_hand_posture", f'overrides=["dataset.dir={data}"]'))
+    jobs = (dry_run_jobs("experiment=smoke") + dry_run_jobs("experiment=smoke", "study=smoke")
+            + dry_run_jobs("dataset=icub_hand_posture", f'overrides=["dataset.dir={data}"]'))
     rules = {m for f in (ROOT / "workflow" / "rules").glob("*.smk")
              for m in re.findall(r"^rule (\w+):", f.read_text(), re.M)}
-    assert {rule for rule, _, _ in jobs} == rules | {"all"}  # every rule of the workflow was seen
-    for rule, threads, resources in jobs:
-        if rule == "all":  # runs nothing
+    assert {job.rule for job in jobs} == rules | {"all"}  # every rule of the workflow was seen
+    for job in jobs:
+        if job.rule == "all":  # runs nothing
             continue
-        assert int(resources["mem_mb"]) > 0 and int(resources["runtime"]) >= 10, (rule, resources)
-        assert int(resources["cpus_per_task"]) == threads, (rule, threads, resources)
+        assert int(job.resources["mem_mb"]) > 0 and int(job.resources["runtime"]) >= 10, job
+        assert int(job.resources["cpus_per_task"]) == job.threads, job

@@ -319,6 +319,27 @@ def plan_inputs(wildcards):
 
 
 
+# Which jobs of each stage the plan job waits for (plan_inputs reads their outputs).
+_PLAN_WAITS_FOR = {
+    "learn_autoencoder": lambda o, w: uses_autoencoder(o) and int(w.bottleneck) == o.cfg.plan.bottleneck,
+    "learn_point": lambda o, w: (int(w.object_k), int(w.bottleneck)) == (o.cfg.plan.object_k, o.cfg.plan.bottleneck),
+    "learn_effects": lambda o, w: True,
+    "learn_svm": lambda o, w: True,
+    "plan": lambda o, w: True,
+}
+
+
+def plan_first(stage):
+    """``priority:`` of ``stage``'s jobs: 1 for those the plan job waits for, else 0, so that when
+    more jobs are ready than run at once these go first. At about 2 minutes the plan job is
+    the longest after the simulation: started behind most of the sweep, it ran its last 40 s
+    alone, one core idle (README, "End to end against the issue's code"). Snakemake's own
+    ``--prioritize plan`` does the same, but in a profile it breaks every other workflow run
+    with that profile, which has no rule plan. In a study a folder's jobs follow the plan of
+    the run that owns the folder (``owner``)."""
+    return lambda wildcards: int(_PLAN_WAITS_FOR[stage](owner(stage, wildcards), wildcards))
+
+
 def structure_inputs(wildcards):
     o = owner("learn_structure", wildcards)
     return [o.paths.nodes, o.paths.node_states, *([o.paths.store] if o.cfg.tracking.enabled else [])]

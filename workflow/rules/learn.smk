@@ -17,6 +17,7 @@ rule learn_effects:
         PAT.log("learn_effects"),
     benchmark:
         PAT.benchmark("learn_effects")
+    priority: plan_first("learn_effects")
     threads: 1
     resources:
         **job_resources("learn_effects"),
@@ -46,6 +47,7 @@ rule learn_autoencoder:
     wildcard_constraints:
         root=roots("learn_autoencoder"),
         bottleneck=r"\d+",
+    priority: plan_first("learn_autoencoder")
     threads: 1
     resources:
         **job_resources("learn_autoencoder"),
@@ -69,6 +71,7 @@ rule learn_svm:
         PAT.log("learn_svm"),
     benchmark:
         PAT.benchmark("learn_svm")
+    priority: plan_first("learn_svm")
     threads: 1
     resources:
         **job_resources("learn_svm"),
@@ -97,6 +100,7 @@ rule learn_point:
         root=roots("learn_point"),
         object_k=r"\d+",
         bottleneck=r"\d+",
+    priority: plan_first("learn_point")
     threads: 1
     resources:
         **job_resources("learn_point"),

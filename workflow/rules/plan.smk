@@ -40,6 +40,7 @@ rule plan:
         PAT.log("plan"),
     benchmark:
         PAT.benchmark("plan")
+    priority: plan_first("plan")
     threads: 1
     resources:
         **job_resources("plan"),

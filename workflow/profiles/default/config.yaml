@@ -13,7 +13,3 @@ rerun-incomplete: true
 keep-going: false
 show-failed-logs: true
 printshellcmds: true
-# When more jobs are ready than run at once, the planning job and every job it waits for go
-# first (Snakemake's --prioritize): at about 2 minutes the longest job after the simulation, it
-# otherwise started after most of the sweep and ran alone at the end, one core idle.
-prioritize: [plan]

@@ -10,8 +10,6 @@ rerun-incomplete: true
 keep-going: false
 show-failed-logs: true
 printshellcmds: true
-# The planning job's inputs first (workflow/profiles/default/config.yaml says why).
-prioritize: [plan]
 # Jobs queued or running at once. The scheduler, not Snakemake, decides how many run.
 jobs: 100
 # Without accounting (slurmdbd) `sacct` cannot answer, jobs are never seen to end and the
