@@ -261,8 +261,22 @@ class NearestEffects:
         return counts, means
 
 
+class _OverBase:
+    """A model over another, ``base`` (a dataclass field): its actions, and for a search from a
+    start state, itself over the base's model for that start."""
+
+    base: OneStepModel
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        return self.base.actions
+
+    def given(self, start: np.ndarray):
+        return replace(self, base=self.base.given(start))
+
+
 @dataclass
-class Local:
+class Local(_OverBase):
     """``base`` (the conditioned model) with what its prediction leaves out: where the object
     stands and what its shape features say. A branch's next state adds the mean effect of the
     nearest train interactions of the action that ended in its effect category
@@ -278,13 +292,6 @@ class Local:
     base: OneStepModel
     neighbours: NearestEffects
     prior_weight: float | None
-
-    @property
-    def actions(self) -> tuple[str, ...]:
-        return self.base.actions
-
-    def given(self, start: np.ndarray) -> "Local":
-        return replace(self, base=self.base.given(start))
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states = np.asarray(states, dtype=float)
@@ -315,7 +322,7 @@ def seen_extent(init_states: np.ndarray, final_states: np.ndarray, layout: "Feat
 
 
 @dataclass
-class InView:
+class InView(_OverBase):
     """``base``'s predictions kept to what the camera can see.
 
     A predicted state whose object centre lies outside ``extent`` (``seen_extent``) gets
@@ -328,13 +335,6 @@ class InView:
     layout: "FeatureLayout"
     extent: Mapping  # x_min, x_max, y_min, y_max of object centres, table frame
     visible_min: float
-
-    @property
-    def actions(self) -> tuple[str, ...]:
-        return self.base.actions
-
-    def given(self, start: np.ndarray) -> "InView":
-        return replace(self, base=self.base.given(start))
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states = np.asarray(states, dtype=float)
@@ -350,7 +350,7 @@ class InView:
 
 
 @dataclass
-class Memoized:
+class Memoized(_OverBase):
     """``base`` remembering its answer for every state it was asked about.
 
     The search statistics plan from one start state with several thresholds and exhaustively;
@@ -359,10 +359,6 @@ class Memoized:
 
     base: OneStepModel
     _seen: dict = field(default_factory=dict)  # state bytes -> (p(e | state, a), next states)
-
-    @property
-    def actions(self) -> tuple[str, ...]:
-        return self.base.actions
 
     def given(self, start: np.ndarray) -> "Memoized":
         base = self.base.given(start)
