@@ -128,6 +128,7 @@ def test_unknown_key_is_named_by_hydra():
     ("ae.bottleneck=43", "ae.bottleneck", "below the 43 object features"),
     ("sweep.reference.object_k=8", "sweep.reference.object_k", r"one of sweep.object_k \[5, 7\]"),
     ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
+    ("plan.particles=6", "plan.particles", r"up to plan.neighbours = 5"),  # smoke has 5 neighbours
 ])
 def test_bad_values_name_key_value_and_expectation(override, key, expected):
     with pytest.raises(ConfigError, match=expected) as err:

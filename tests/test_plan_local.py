@@ -19,8 +19,14 @@ def test_nearest_effects_count_and_average_the_k_nearest_starts_of_each_action_b
     labels = np.array([0, 1, 1, 0, 0])
     actions = np.array([0, 0, 0, 1, 1])
     near = NearestEffects.fit(starts, effects, labels, actions, n_actions=2, n_effects=2, k=2)
-    counts, means = near(np.array([[0.2], [9.0]]))
+    counts, means, nearest, nearest_labels = near(np.array([[0.2], [9.0]]), particles=2)
     assert counts.shape == (2, 2, 2) and means.shape == (2, 2, 2, 1)
+    # the particles: the same two neighbours' own effects and categories, nearest first
+    assert nearest[0, 0, :, 0].tolist() == [1.0, 2.0] and nearest_labels[0, 0].tolist() == [0, 1]
+    assert nearest[1, 0, :, 0].tolist() == [3.0, 2.0] and nearest_labels[1, 0].tolist() == [1, 1]
+    assert near(np.array([[9.0]])).effects.shape == (1, 2, 0, 1)  # none asked for
+    with pytest.raises(ValueError, match=r"particles = 3: expected 0 to k = 2"):
+        near(np.array([[9.0]]), particles=3)
     assert counts[0, 0].tolist() == [1, 1] and means[0, 0, :, 0].tolist() == [1.0, 2.0]  # starts 0 and 1
     assert counts[1, 0].tolist() == [0, 2] and means[1, 0, :, 0].tolist() == [0.0, 2.5]  # starts 10 and 1
     assert counts[0, 1].tolist() == [2, 0] and means[0, 1, 0, 0] == 7.5  # action 1 has only two
@@ -31,14 +37,21 @@ def test_nearest_effects_count_and_average_the_k_nearest_starts_of_each_action_b
         NearestEffects.fit(starts, effects, labels, actions, n_actions=2, n_effects=1, k=2)
 
 
-def test_local_takes_the_network_as_a_prior_over_the_neighbours_counts():
+def _three_starts(k):
+    """Every action tried from x = 0, 0.01 (moved 5 and 7 cm: effect 0) and 0.3 (nothing: effect 1);
+    the network gives both effects 0.5 and its prototypes are 10 cm and nothing."""
     starts = np.stack([state(x=0.0), state(x=0.01), state(x=0.3)] * len(ACTIONS))
     actions = np.repeat(np.arange(len(ACTIONS)), 3)
     labels = np.tile([0, 0, 1], len(ACTIONS))
     effects = np.stack([shift(dy=0.05), shift(dy=0.07), shift()] * len(ACTIONS))
-    near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 2, k=2)
+    near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 2, k=k)
     table = np.full((1, len(ACTIONS), 2), 0.5)
     network = NetworkModel(table, lambda s: np.zeros(len(s), dtype=int), np.stack([shift(dy=0.1), shift()]), ACTIONS)
+    return network, near
+
+
+def test_local_takes_the_network_as_a_prior_over_the_neighbours_counts():
+    network, near = _three_starts(k=2)
     proba, children = Local(network, near, prior_weight=2.0).branches(state(x=0.0)[None])
     # both neighbours (x = 0, 0.01) moved 5 and 7 cm: (2 * 0.5 + 2) / 4 and (2 * 0.5 + 0) / 4
     assert proba[0, 0].tolist() == pytest.approx([0.75, 0.25])
@@ -47,6 +60,19 @@ def test_local_takes_the_network_as_a_prior_over_the_neighbours_counts():
     assert moved[1] == pytest.approx(0.0)   # no neighbour had effect 1: the network's own prototype
     kept, _ = Local(network, near, prior_weight=None).branches(state(x=0.0)[None])
     assert kept[0, 0].tolist() == [0.5, 0.5]
+
+
+def test_particles_split_each_category_over_its_nearest_neighbours_by_hand():
+    network, near = _three_starts(k=3)
+    proba, children = Local(network, near, prior_weight=3.0, particles=2).branches(state(x=0.0)[None])
+    # p(e | state, a) = ((3 * 0.5 + 2) / 6, (3 * 0.5 + 1) / 6); the 2 nearest (x = 0, 0.01) are both of
+    # category 0: its branch gives its probability to them, half each; category 1 keeps its own
+    assert proba.shape == (1, len(ACTIONS), 4) and children.shape == (1, len(ACTIONS), 4, len(LAYOUT.names))
+    assert proba[0, 0].tolist() == pytest.approx([0.0, 2.5 / 6, 3.5 / 12, 3.5 / 12])
+    assert proba[0].sum(axis=1) == pytest.approx(np.ones(len(ACTIONS)))
+    moved = LAYOUT.centre(children[0, 0], "y")
+    assert moved[2:] == pytest.approx([0.05, 0.07])  # each particle its own effect, not their mean 0.06
+    assert moved[1] == pytest.approx(0.0)  # category 1: its one neighbour's (x = 0.3) mean effect
 
 
 # --------------------------------------------------------------- a world with handles
@@ -81,16 +107,16 @@ class HandleWorld:
         return (LAYOUT.centre(self.state, "x"), LAYOUT.centre(self.state, "y"), 0.0, 0.0, 0.0, 0.0, 1.0)
 
 
-def _box(rng):
+def _box(rng, handles=(-1.0, 1.0)):
     s = state(x=float(rng.uniform(-0.2, 0.2)), y=float(rng.uniform(-0.2, 0.2)), kind=1.0)
-    s[HANDLE] = float(rng.choice([-1.0, 1.0]))
+    s[HANDLE] = float(rng.choice(handles))
     return s
 
 
-def _handle_models():
+def _handle_models(world=HandleWorld, handles=(-1.0, 1.0)):
     rng = np.random.default_rng(0)
-    rows = [(ACTIONS.index(a), *HandleWorld(start).effect(a), start)
-            for start in [_box(rng) for _ in range(400)] for a in ACTIONS]
+    rows = [(ACTIONS.index(a), *world(start).effect(a), start)
+            for start in [_box(rng, handles) for _ in range(400)] for a in ACTIONS]
     actions, labels = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
     effects, starts = np.stack([r[2] for r in rows]), np.stack([r[3] for r in rows])
     objects = np.zeros(len(rows), dtype=int)  # one object category: the network cannot tell the handles apart
@@ -103,28 +129,69 @@ def _handle_models():
     extent = seen_extent(starts, starts + effects, LAYOUT, visible_min=0.5)
     near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 5, k=15)
     return {"conditioned": InView(network, LAYOUT, extent, 0.5),
-            "local": InView(Local(network, near, prior_weight=5.0), LAYOUT, extent, 0.5)}
+            "local": InView(Local(network, near, prior_weight=5.0), LAYOUT, extent, 0.5),
+            "particles": InView(Local(network, near, prior_weight=5.0, particles=5), LAYOUT, extent, 0.5)}
 
 
-def test_the_local_model_turns_the_handle_before_lifting_and_loses_nothing_elsewhere():
-    goals = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
-             Goal("lifted", 0.05, LAYOUT)]
-    rng = np.random.default_rng(1)
-    starts = [_box(rng) for _ in range(40)]
+def _closed_loop(models, world, starts, goals):
+    """Success rate and first actions per (model, goal kind), every start re-planned after each action."""
     success, first = {}, {}
-    for name, model in _handle_models().items():
+    for name, model in models.items():
         for goal in goals:
             results = []
             for start in starts:
-                world = HandleWorld(start)
-                results.append(run_episode(world, lambda w=world: w.state.copy(), goal, f"network/{name}", model,
-                                           model, depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS))
+                w = world(start)
+                results.append(run_episode(w, lambda w=w: w.state.copy(), goal, f"network/{name}", model, model,
+                                           depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS))
             success[name, goal.kind] = np.mean([r.success for r in results])
             first[name, goal.kind] = [r.actions[:1] for r in results]
-    for goal in goals:
+    return success, first
+
+
+GOALS = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
+         Goal("lifted", 0.05, LAYOUT)]
+
+
+def test_the_local_model_turns_the_handle_before_lifting_and_loses_nothing_elsewhere():
+    rng = np.random.default_rng(1)
+    starts = [_box(rng) for _ in range(40)]
+    models = _handle_models()
+    success, first = _closed_loop({k: models[k] for k in ("conditioned", "local")}, HandleWorld, starts, GOALS)
+    for goal in GOALS:
         assert success["local", goal.kind] >= success["conditioned", goal.kind], (goal.kind, success)
     # every box can be lifted, after a push to the left when its handle faces the hand
     assert success["local", "lifted"] == 1.0
     assert success["conditioned", "lifted"] == pytest.approx(np.mean([s[HANDLE] > 0 for s in starts]))
     turned = [a for a, s in zip(first["local", "lifted"], starts) if s[HANDLE] < 0]
     assert turned and all(a == ("push_left",) for a in turned)
+
+
+class TwoWayHandleWorld(HandleWorld):
+    """HandleWorld, but the lift holds with the handle turned to either side (polar_01 = +1 or
+    -1) and fails with it facing the hand (0). A push to the left turns a facing handle to one
+    side or the other, by the box's position to the millimetre: the mean of such pushes turns
+    it nowhere, and a lift judged from that mean fails where it holds after every one of them."""
+
+    def effect(self, action):
+        if action == "lift":
+            return (3, shift(dz=0.06)) if abs(self.state[HANDLE]) > 0.5 else (4, shift())
+        category, e = super().effect(action)
+        if action == "push_left":
+            side = 1.0 if round(LAYOUT.centre(self.state, "x") * 1000) % 2 == 0 else -1.0
+            e[HANDLE] = (side if self.state[HANDLE] == 0.0 else self.state[HANDLE]) - self.state[HANDLE]
+        return category, e
+
+
+def test_particles_turn_the_handle_either_way_before_lifting_where_the_mean_turns_it_nowhere():
+    handles = (-1.0, 0.0, 1.0)
+    rng = np.random.default_rng(1)
+    starts = [_box(rng, handles) for _ in range(20)]
+    models = _handle_models(TwoWayHandleWorld, handles)
+    success, first = _closed_loop({k: models[k] for k in ("local", "particles")}, TwoWayHandleWorld, starts, GOALS)
+    for goal in GOALS:
+        assert success["particles", goal.kind] >= success["local", goal.kind], (goal.kind, success)
+    facing = [s[HANDLE] == 0.0 for s in starts]
+    assert success["particles", "lifted"] == 1.0
+    # the mean of the neighbours' pushes leaves some facing handles facing, so the lift is not planned after them
+    assert success["local", "lifted"] < 1.0
+    assert all(a == ("push_left",) for a, f in zip(first["particles", "lifted"], facing) if f)

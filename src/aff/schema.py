@@ -55,7 +55,7 @@ ObjectType = Literal[OBJECT_TYPES]  # type: ignore[valid-type]
 Action = Literal[ACTIONS]  # type: ignore[valid-type]
 GoalKind = Literal["left", "right", "farther", "lifted", "gone"]
 GOAL_KINDS: tuple[str, ...] = get_args(GoalKind)
-PlanModel = Literal["paper", "conditioned", "local"]
+PlanModel = Literal["paper", "conditioned", "local", "particles"]
 PLAN_MODELS: tuple[str, ...] = get_args(PlanModel)
 
 
@@ -475,9 +475,11 @@ class Plan(Section):
     the action sequence most likely to reach the goal over every branch; local: the conditioned
     model, with each branch's next state and p(e | state, a) from the `neighbours` train
     interactions of the action nearest the state (the network's p(e | o, a) as a prior worth
-    `prior_weight` of them). The first model also gives the search statistics. By default the
+    `prior_weight` of them); particles: the local model, with each effect category's branch
+    split into the `particles` nearest of those neighbours, each a branch to where its own
+    effect takes the state. The first model also gives the search statistics. By default the
     paper's model and local, the best measured (README, "Closed loop"); conditioned, which
-    local extends, on request."""
+    local extends, and particles, which extends local, on request."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
     """conditioned and local: an (object category, action, effect category) needs this many train
     interactions for a mean effect of its own, else (action, effect category)'s is used"""
@@ -488,6 +490,11 @@ class Plan(Section):
     prior_weight: Annotated[float, Field(ge=0)] = 10.0
     """local: the network's p(e | o, a) counts as this many neighbours: p(e | state, a) =
     (prior_weight p(e | o, a) + neighbours with e) / (prior_weight + neighbours)"""
+    particles: Annotated[int, Field(ge=1)] = 5
+    """particles: this many of the nearest `neighbours` are branches of their own, each with the
+    next state its own effect gives and an equal share of its effect category's probability (a
+    category none of them ended in keeps its local branch), so that a second action is judged
+    from where single pushes took similar objects, not from their mean"""
 
 
 class Tracking(Section):

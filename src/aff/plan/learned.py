@@ -97,7 +97,7 @@ class LearnedPoint:
         The models beyond the paper's read the ``plan`` config section: ``conditioned`` its
         ``min_branch_count`` and ``visible_min`` (``aff.plan.model.InView``, over the train split's
         ``seen_extent``), ``local`` these and ``neighbours`` and ``prior_weight``
-        (``aff.plan.model.Local``)."""
+        (``aff.plan.model.Local``), ``particles`` all of these and ``particles``."""
         if model not in PLAN_MODELS:
             raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
         if model != "paper" and plan is None:
@@ -129,11 +129,12 @@ class LearnedPoint:
         # views change only the rows whose object vanished, which seen_extent leaves out)
         init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
         final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
-        if model == "local":
+        if model in ("local", "particles"):
             near = NearestEffects.fit(init, train_effects, train_labels, train_actions, len(ACTIONS), n_effects,
                                       plan.neighbours)
-            network_model = Local(network_model, near, plan.prior_weight)
-            svm_model = Local(svm_model, near, None)
+            particles = plan.particles if model == "particles" else 0
+            network_model = Local(network_model, near, plan.prior_weight, particles)
+            svm_model = Local(svm_model, near, None, particles)
         extent = seen_extent(init, final, self.layout, plan.visible_min)
         network_model, svm_model = (InView(m, self.layout, extent, plan.visible_min) for m in (network_model, svm_model))
         return LearnedModels(network=self.network, network_model=network_model, svm_model=svm_model,

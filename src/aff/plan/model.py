@@ -23,6 +23,9 @@ The predicted next state (``plan.model``):
   the train interactions of the action whose start states lie nearest the state (``Local``,
   ``NearestEffects``): what an action does then depends on the whole perceived state, its
   position and shape features, not only on its category, and so does what the next action can do.
+- ``particles``: the local model, with the nearest neighbours' own effects as branches beside
+  the categories' means (``Local.particles``): the next action is judged from where each of
+  them went.
 
 With ``paper`` the predicted state is categorised again before the next step, as in [29].
 A search asks the model for the one that applies from its start state (``given``).
@@ -31,7 +34,7 @@ A search asks the model for the one that applies from its start state (``given``
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Callable, Mapping, Protocol
+from typing import TYPE_CHECKING, Callable, Mapping, NamedTuple, Protocol
 
 import numpy as np
 
@@ -47,8 +50,10 @@ class OneStepModel(Protocol):
     actions: tuple[str, ...]
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """For a batch of states (n, n_features): p(e | state, a), shape (n, n_actions, n_effects),
-        and each branch's predicted next state, (n, n_actions, n_effects, n_features)."""
+        """For a batch of states (n, n_features): each branch's probability, shape (n, n_actions,
+        n_branches), and its predicted next state, (n, n_actions, n_branches, n_features). The
+        branches are the effect categories, p(e | state, a), followed by any of the model's own
+        (``Local.particles``)."""
 
     def given(self, start: np.ndarray) -> "OneStepModel":
         """The model for a search from the perceived state ``start``."""
@@ -199,6 +204,15 @@ class DeterministicModel:
 _QUERY_CHUNK = 256
 
 
+class Neighbourhood(NamedTuple):
+    """What ``NearestEffects`` found for a batch of n states, per action (A) and effect category (E)."""
+
+    counts: np.ndarray  # (n, A, E): how many of the k nearest ended in each category
+    means: np.ndarray  # (n, A, E, F): their mean effect per category, zero where none did
+    effects: np.ndarray  # (n, A, m, F): the effects of the m nearest (m = particles), nearest first
+    labels: np.ndarray  # (n, A, m): their effect categories
+
+
 @dataclass
 class NearestEffects:
     """What the ``k`` train interactions of each action whose start states lie nearest a state did:
@@ -242,13 +256,17 @@ class NearestEffects:
         return cls(per_action, tuple((x * x).sum(axis=1) for x in per_action), tuple(effects[m] for m in by),
                    tuple(labels[m] for m in by), mean, scale, n_effects, k)
 
-    def __call__(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """For states (n, F): neighbour counts per effect category (n, A, E) and their mean effect
-        per category (n, A, E, F), zero where a category has no neighbour."""
+    def __call__(self, states: np.ndarray, particles: int = 0) -> Neighbourhood:
+        """For states (n, F): the ``k`` neighbours' counts and mean effects per effect category, and
+        the effects and categories of the ``particles`` nearest of them (``Neighbourhood``)."""
+        if not 0 <= particles <= self.k:
+            raise ValueError(f"particles = {particles}: expected 0 to k = {self.k} of the nearest neighbours")
         z = ((np.asarray(states, dtype=float) - self.mean) / self.scale).astype(np.float32)
-        n, n_actions = len(z), len(self.starts)
+        n, n_actions, n_features = len(z), len(self.starts), self.mean.shape[0]
         counts = np.zeros((n, n_actions, self.n_effects))
-        means = np.zeros((n, n_actions, self.n_effects, self.mean.shape[0]))
+        means = np.zeros((n, n_actions, self.n_effects, n_features))
+        nearest_effects = np.zeros((n, n_actions, particles, n_features))
+        nearest_labels = np.zeros((n, n_actions, particles), dtype=int)
         for a, (x, norms, effects, labels) in enumerate(zip(self.starts, self.norms, self.effects, self.labels)):
             for lo in range(0, n, _QUERY_CHUNK):  # a chunk's float32 distances: 8 MB for 7,500 starts
                 q = z[lo:lo + _QUERY_CHUNK]
@@ -257,8 +275,13 @@ class NearestEffects:
                 onehot = (labels[near][..., None] == np.arange(self.n_effects)).astype(float)  # (chunk, k, E)
                 counts[lo:lo + len(q), a] = onehot.sum(axis=1)
                 means[lo:lo + len(q), a] = np.einsum("qke,qkf->qef", onehot, effects[near])
+                if particles:
+                    order = np.argsort(np.take_along_axis(d2, near, axis=1), axis=1, kind="stable")[:, :particles]
+                    first = np.take_along_axis(near, order, axis=1)  # (chunk, particles), nearest first
+                    nearest_effects[lo:lo + len(q), a] = effects[first]
+                    nearest_labels[lo:lo + len(q), a] = labels[first]
         means = np.divide(means, counts[..., None], out=means, where=counts[..., None] > 0)
-        return counts, means
+        return Neighbourhood(counts, means, nearest_effects, nearest_labels)
 
 
 class _OverBase:
@@ -287,21 +310,34 @@ class Local(_OverBase):
     ``prior_weight``: p(e | state, a) = (w p_base(e | state, a) + neighbours with e) / (w + k), the
     base's (the network's) estimate as a Dirichlet prior of weight w over the k neighbours' counts;
     None keeps the base's probabilities (the SVM's single predicted category).
+
+    ``particles`` (m > 0, model ``particles``): the m nearest neighbours are branches of their
+    own, after the E category branches: each goes where its own effect takes the state, with an
+    equal share of its category's p(e | state, a); a category's branch keeps its probability only
+    if none of the m ended in it. The mean effect of a category can land where none of its
+    neighbours went: a push that turns half the objects one way and half the other is
+    predicted to turn none, and a lift judged from there fails where it holds after each of them.
     """
 
     base: OneStepModel
     neighbours: NearestEffects
     prior_weight: float | None
+    particles: int = 0
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states = np.asarray(states, dtype=float)
         proba, children = self.base.branches(states)
-        counts, means = self.neighbours(states)
-        children = np.where(counts[..., None] > 0, states[:, None, None, :] + means, children)
+        near = self.neighbours(states, self.particles)
+        children = np.where(near.counts[..., None] > 0, states[:, None, None, :] + near.means, children)
         if self.prior_weight is not None:
             w = self.prior_weight
-            proba = (w * proba + counts) / (w + self.neighbours.k)
-        return proba, children
+            proba = (w * proba + near.counts) / (w + self.neighbours.k)
+        if not self.particles:
+            return proba, children
+        in_category = (near.labels[..., None] == np.arange(proba.shape[2])).sum(axis=2)  # (n, A, E) of the m
+        share = np.take_along_axis(proba, near.labels, axis=2) / np.take_along_axis(in_category, near.labels, axis=2)
+        proba = np.concatenate([np.where(in_category > 0, 0.0, proba), share], axis=2)
+        return proba, np.concatenate([children, states[:, None, None, :] + near.effects], axis=2)
 
 
 def seen_extent(init_states: np.ndarray, final_states: np.ndarray, layout: "FeatureLayout",

@@ -97,7 +97,10 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         f"- `local`: the conditioned model, but a branch adds the mean effect of the {plan.neighbours} train "
         "interactions of the action whose start states lie nearest the state (standardised features) that ended "
         "in its effect category, and its probability counts them, with the network's p(e | o, a) as a prior "
-        f"worth {plan.prior_weight:g} of them (the SVM keeps its own single category).",
+        f"worth {plan.prior_weight:g} of them (the SVM keeps its own single category);",
+        f"- `particles`: the local model, and each of the {plan.particles} nearest of those neighbours is a branch "
+        "of its own, to where its own effect takes the state, with an equal share of its effect category's "
+        "probability.",
         "",
         f"### Search on test-split start states (predicted, no simulation; model `{plan.models[0]}`)",
         "",

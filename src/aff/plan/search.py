@@ -232,7 +232,7 @@ Search = Callable[[OneStepModel, Goal, np.ndarray, np.ndarray, int], "Plan | Seq
 def planner(model: str, threshold: float) -> Search:
     """How a policy plans with one-step model ``model`` (``plan.models``): the paper's model with
     [29]'s most probable branch sequence, pruned at ``threshold``; the others (``conditioned``,
-    ``local``) with the action sequence most likely to succeed over every branch."""
+    ``local``, ``particles``) with the action sequence most likely to succeed over every branch."""
     if model == "paper":
         return lambda m, goal, origin, start, depth: best_first(m, goal, origin, start, depth, threshold)
     return most_likely_to_succeed
