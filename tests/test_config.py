@@ -128,13 +128,19 @@ def test_unknown_key_is_named_by_hydra():
     ("ae.bottleneck=43", "ae.bottleneck", "below the 43 object features"),
     ("sweep.reference.object_k=8", "sweep.reference.object_k", r"one of sweep.object_k \[5, 7\]"),
     ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
-    ("plan.particles=6", "plan.particles", r"up to plan.neighbours = 5"),  # smoke has 5 neighbours
 ])
 def test_bad_values_name_key_value_and_expectation(override, key, expected):
     with pytest.raises(ConfigError, match=expected) as err:
         validate(compose("smoke", [override]))
     assert err.value.key == key
     assert f"config key {key!r} = " in str(err.value)
+
+
+def test_particles_are_checked_against_the_neighbours_only_where_the_particles_model_plans():
+    with pytest.raises(ConfigError, match=r"up to plan.neighbours = 5") as err:  # smoke has 5 neighbours
+        validate(compose("smoke", ["plan.particles=6", "plan.models=[paper,particles]"]))
+    assert err.value.key == "plan.particles"
+    validate(compose("smoke", ["plan.particles=6"]))
 
 
 def test_null_means_all_training_rows_and_every_shard():

@@ -491,10 +491,10 @@ class Plan(Section):
     """local: the network's p(e | o, a) counts as this many neighbours: p(e | state, a) =
     (prior_weight p(e | o, a) + neighbours with e) / (prior_weight + neighbours)"""
     particles: Annotated[int, Field(ge=1)] = 5
-    """particles: this many of the nearest `neighbours` are branches of their own, each with the
-    next state its own effect gives and an equal share of its effect category's probability (a
-    category none of them ended in keeps its local branch), so that a second action is judged
-    from where single pushes took similar objects, not from their mean"""
+    """particles: this many of the nearest `neighbours` (at most all of them) are branches of
+    their own, each with the next state its own effect gives and an equal share of its effect
+    category's probability (a category none of them ended in keeps its local branch), so that a
+    second action is judged from where single pushes took similar objects, not from their mean"""
 
 
 class Tracking(Section):
