@@ -481,14 +481,14 @@ class Plan(Section):
     paper's model and local, the best measured (README, "Closed loop"); conditioned, which
     local extends, and particles, which extends local, on request."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
-    """conditioned and local: an (object category, action, effect category) needs this many train
+    """conditioned, local and particles: an (object category, action, effect category) needs this many train
     interactions for a mean effect of its own, else (action, effect category)'s is used"""
     neighbours: Annotated[int, Field(ge=1)] = 30
-    """local: the train interactions of each action whose start states lie nearest the state
+    """local and particles: the train interactions of each action whose start states lie nearest the state
     (standardised features); a branch's next state adds the mean effect of those of them that
     ended in its effect category, and its probability counts them (prior_weight)"""
     prior_weight: Annotated[float, Field(ge=0)] = 10.0
-    """local: the network's p(e | o, a) counts as this many neighbours: p(e | state, a) =
+    """local and particles: the network's p(e | o, a) counts as this many neighbours: p(e | state, a) =
     (prior_weight p(e | o, a) + neighbours with e) / (prior_weight + neighbours)"""
     particles: Annotated[int, Field(ge=1)] = 5
     """particles: this many of the nearest `neighbours` (at most all of them) are branches of
