@@ -80,7 +80,6 @@ def test_constant_columns_are_standardised_without_nan():
     assert np.isfinite(model.transform(X)).all()
 
 
-
 @pytest.mark.parametrize("optimizer", [torch.optim.Adam, torch.optim.SGD])
 def test_one_flat_parameter_trains_bit_for_bit_like_separate_ones(optimizer):
     torch.manual_seed(0)

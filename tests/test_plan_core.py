@@ -1,15 +1,35 @@
-"""Hand-built affordance networks with known CPTs for the planning tests."""
+"""Hand-built affordance networks with known CPTs for the planning tests, and the closed loop
+over synthetic worlds that the model tests share."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from aff.data.features import feature_names
+from aff.plan.closed_loop import run_episode
 from aff.plan.goals import FeatureLayout
+from aff.plan.search import planner
 
 ACTIONS = ("push_left", "push_right", "push_forward", "lift")
 LAYOUT = FeatureLayout(feature_names())
 N = len(LAYOUT.names)
+
+
+def closed_loop(models, world, starts, goals):
+    """Success rate and first actions per (model name, goal kind): each model's network policy
+    in ``world(start)`` for every start (a synthetic world with ``state``, ``execute`` and
+    ``object_pose``), plans of at most 3 actions, re-planned after each action."""
+    success, first = {}, {}
+    for name, model in models.items():
+        for goal in goals:
+            results = []
+            for start in starts:
+                w = world(start)
+                results.append(run_episode(w, lambda w=w: w.state.copy(), goal, f"network/{name}", model, model,
+                                           depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS))
+            success[name, goal.kind] = np.mean([r.success for r in results])
+            first[name, goal.kind] = [r.actions[:1] for r in results]
+    return success, first
 
 
 class TableNetwork:

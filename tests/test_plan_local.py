@@ -5,11 +5,9 @@ where what a push does to an object's shape decides whether it can be lifted nex
 import numpy as np
 import pytest
 
-from aff.plan.closed_loop import run_episode
 from aff.plan.goals import Goal
 from aff.plan.model import InView, Local, NearestEffects, NetworkModel, conditioned_effects, seen_extent
-from aff.plan.search import planner
-from test_plan_core import ACTIONS, LAYOUT, shift, state
+from test_plan_core import ACTIONS, LAYOUT, closed_loop, shift, state
 
 
 def test_nearest_effects_count_and_average_the_k_nearest_starts_of_each_action_by_hand():
@@ -133,21 +131,6 @@ def _handle_models(world=HandleWorld, handles=(-1.0, 1.0)):
             "particles": InView(Local(network, near, prior_weight=5.0, particles=5), LAYOUT, extent, 0.5)}
 
 
-def _closed_loop(models, world, starts, goals):
-    """Success rate and first actions per (model, goal kind), every start re-planned after each action."""
-    success, first = {}, {}
-    for name, model in models.items():
-        for goal in goals:
-            results = []
-            for start in starts:
-                w = world(start)
-                results.append(run_episode(w, lambda w=w: w.state.copy(), goal, f"network/{name}", model, model,
-                                           depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS))
-            success[name, goal.kind] = np.mean([r.success for r in results])
-            first[name, goal.kind] = [r.actions[:1] for r in results]
-    return success, first
-
-
 GOALS = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
          Goal("lifted", 0.05, LAYOUT)]
 
@@ -156,7 +139,7 @@ def test_the_local_model_turns_the_handle_before_lifting_and_loses_nothing_elsew
     rng = np.random.default_rng(1)
     starts = [_box(rng) for _ in range(40)]
     models = _handle_models()
-    success, first = _closed_loop({k: models[k] for k in ("conditioned", "local")}, HandleWorld, starts, GOALS)
+    success, first = closed_loop({k: models[k] for k in ("conditioned", "local")}, HandleWorld, starts, GOALS)
     for goal in GOALS:
         assert success["local", goal.kind] >= success["conditioned", goal.kind], (goal.kind, success)
     # every box can be lifted, after a push to the left when its handle faces the hand
@@ -187,7 +170,7 @@ def test_particles_turn_the_handle_either_way_before_lifting_where_the_mean_turn
     rng = np.random.default_rng(1)
     starts = [_box(rng, handles) for _ in range(20)]
     models = _handle_models(TwoWayHandleWorld, handles)
-    success, first = _closed_loop({k: models[k] for k in ("local", "particles")}, TwoWayHandleWorld, starts, GOALS)
+    success, first = closed_loop({k: models[k] for k in ("local", "particles")}, TwoWayHandleWorld, starts, GOALS)
     for goal in GOALS:
         assert success["particles", goal.kind] >= success["local", goal.kind], (goal.kind, success)
     facing = [s[HANDLE] == 0.0 for s in starts]

@@ -5,7 +5,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from aff.plan.closed_loop import run_episode
 from aff.plan.goals import Goal
 from aff.plan.model import (
     InView,
@@ -18,8 +17,8 @@ from aff.plan.model import (
 )
 from aff.plan.oracle import fixed_action
 from aff.plan.report import UpperBoundViolated, closed_loop_summary
-from aff.plan.search import best_first, planner
-from test_plan_core import ACTIONS, LAYOUT, categorize, shift, state
+from aff.plan.search import best_first
+from test_plan_core import ACTIONS, LAYOUT, categorize, closed_loop, shift, state
 
 WORKSPACE = {"x_min": -0.3, "x_max": 0.3, "y_min": -0.4, "y_max": 0.4}
 BOX, BALL = 1, 0  # categorize(): polar_00 = 1 is a box
@@ -146,17 +145,7 @@ def _models():
 def test_the_conditioned_and_local_models_are_never_worse_than_the_papers_in_a_known_world():
     goals = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
              Goal("lifted", 0.05, LAYOUT), Goal("gone", 0.0, LAYOUT)]
-    starts = _starts(np.random.default_rng(1), 40)
-    success = {}
-    for name, model in _models().items():
-        for goal in goals:
-            wins = 0
-            for start in starts:
-                world = World(start)
-                result = run_episode(world, lambda w=world: w.state.copy(), goal, f"network/{name}", model, model,
-                                     depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS)
-                wins += result.success
-            success[name, goal.kind] = wins / len(starts)
+    success, _ = closed_loop(_models(), World, _starts(np.random.default_rng(1), 40), goals)
     for goal in goals:
         assert success["conditioned", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
         assert success["local", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
