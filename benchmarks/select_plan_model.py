@@ -1,6 +1,6 @@
 """Compare one-step models on scenes the closed loop never meets, to choose among them honestly.
 
-    python benchmarks/select_plan_model.py experiment=paper [scenes_seed=1] [oracle=true] [plan.models=[...] ...]
+    python benchmarks/select_plan_model.py experiment=paper [scenes_seed=1] [oracle=true] [episodes=<file.csv>] [plan.models=[...] ...]
 
 The closed loop's scenes derive from ``seed`` (``aff.plan.scenes``); these derive from
 ``scenes_seed`` instead, as many per goal, so a choice made here is not tuned to the scenes the
@@ -8,17 +8,21 @@ report shows. Runs the network and SVM policies with each of ``plan.models`` (ea
 own search, ``aff.plan.search.planner``) and the fixed policy on the same scenes, and prints
 the success rate per goal. ``oracle=true`` also runs the oracle on them (``aff.plan.oracle``,
 about as long again): what is achievable there, so that a goal on which no model can gain is
-not read as evidence against one.
+not read as evidence against one. ``episodes=<file.csv>`` also writes one row per scene and
+policy (goal, episode, object type, policy, outcome, success, actions), to see which scenes a
+choice turns on.
 """
 
 from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import pandas as pd
 
 from aff.config import compose, validate
+from aff.data.atomic import write_text
 from aff.data.shards import ACTIONS
 from aff.paths import ExperimentPaths
 from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, policy_name, run_episode
@@ -28,9 +32,16 @@ from aff.plan.oracle import fixed_action, oracle_search
 from aff.plan.scenes import episode_scenes
 from aff.plan.search import planner
 
+OPTIONS = ("experiment", "scenes_seed", "oracle", "episodes")  # the script's own; the rest are config overrides
+
+
+def _row(goal, spec, policy: str, result) -> dict:
+    return dict(goal=str(goal), episode=spec.episode, object_type=spec.object_type, policy=policy,
+                outcome=result.outcome, success=result.success, actions=" ".join(result.actions))
+
 
 def main(argv: list[str]) -> None:
-    options = dict(a.split("=", 1) for a in argv if a.split("=", 1)[0] in ("experiment", "scenes_seed", "oracle"))
+    options = dict(a.split("=", 1) for a in argv if a.split("=", 1)[0] in OPTIONS)
     overrides = [a for a in argv if "=" in a and a.split("=", 1)[0] not in options]
     cfg = validate(compose(options.get("experiment", "paper"), overrides))
     scenes_seed = int(options.get("scenes_seed", 1))
@@ -55,16 +66,18 @@ def main(argv: list[str]) -> None:
                     scene.rewind()
                     result = run_episode(scene, scene.perceive, goal, policy, model, judge, plan.depth, search,
                                          plan.replan, ACTIONS)
-                    rows.append(dict(goal=str(goal), policy=policy, outcome=result.outcome, success=result.success))
+                    rows.append(_row(goal, spec, policy, result))
                 scene.rewind()
                 result = run_episode(scene, scene.perceive, goal, "fixed", None, None, plan.depth, None, False,
                                      ACTIONS, fixed=lambda origin: fixed_action(goal, origin, cfg.sim.table))
-                rows.append(dict(goal=str(goal), policy="fixed", outcome=result.outcome, success=result.success))
+                rows.append(_row(goal, spec, "fixed", result))
             if with_oracle:
                 result, _ = oracle_search(world.scene, *world.start(spec), goal, ACTIONS, plan.depth)
-                rows.append(dict(goal=str(goal), policy="oracle", outcome=result.outcome, success=result.success))
+                rows.append(_row(goal, spec, "oracle", result))
     table = pd.DataFrame(rows)
     table = table[table["outcome"] != "unseen"]
+    if "episodes" in options:
+        write_text(table.to_csv(index=False), Path(options["episodes"]))
     rates = table.pivot_table(index="policy", columns="goal", values="success", aggfunc="mean", sort=False)
     print(f"scenes_seed={scenes_seed}: {plan.episodes} scenes per goal, {time.perf_counter() - t0:.0f} s")
     print(rates.round(2).to_string())
