@@ -65,3 +65,20 @@ def test_svm_learns_a_separable_rule_on_a_subsample(tmp_path):
     np.testing.assert_array_equal(back.predict(X), model.predict(X))
     again = BaselineSVM(C=10.0, max_train_rows=300, random_state=0).fit(X, y)
     np.testing.assert_array_equal(again.svc_.support_, model.svc_.support_)
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "poly", "sigmoid", "linear"])
+@pytest.mark.parametrize("labels", [(3, 7), (0, 1, 2, 3, 4)])
+def test_predict_is_libsvms_vote(kernel, labels):
+    """BaselineSVM.predict computes the one-against-one vote itself; it must agree with libsvm's
+    SVC.predict, for two classes (where sklearn shows the coefficients negated) and several,
+    on overlapping classes and across a chunk of rows."""
+    rng = np.random.default_rng(1)
+    X = rng.normal(size=(400, 6))
+    score = X[:, 0] + 0.5 * X[:, 1] + rng.normal(0, 0.5, len(X))  # classes overlap at their borders
+    y = np.asarray(labels)[np.digitize(score, np.quantile(score, np.linspace(0, 1, len(labels) + 1)[1:-1]))]
+    model = BaselineSVM(kernel=kernel, C=1.0).fit(X, y)
+    rows = rng.normal(size=(2500, 6)) * 1.5  # more than one kernel-matrix chunk
+    expected = model.svc_.predict(model.scaler_.transform(rows))
+    assert len(set(expected)) == len(labels)
+    np.testing.assert_array_equal(model.predict(rows), expected)

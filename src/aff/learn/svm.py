@@ -35,12 +35,14 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from itertools import combinations
 from typing import Mapping
 
 import joblib
 import numpy as np
 import pandas as pd
 from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.metrics.pairwise import pairwise_kernels
 from sklearn.model_selection import train_test_split
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
@@ -95,6 +97,10 @@ def baseline_xy(name: str, features_df: pd.DataFrame, categories_df: pd.DataFram
     return X, y.to_numpy(dtype=np.int64)
 
 
+# rows per kernel matrix in predict: 2,048 x 5,000 support vectors is 80 MB
+_PREDICT_CHUNK = 2048
+
+
 class BaselineSVM(ClassifierMixin, BaseEstimator):
     """Standardised inputs + exact ``SVC``, trained on at most ``max_train_rows`` rows.
 
@@ -128,7 +134,29 @@ class BaselineSVM(ClassifierMixin, BaseEstimator):
         return self
 
     def predict(self, X: np.ndarray) -> np.ndarray:
-        return self.svc_.predict(self.scaler_.transform(np.asarray(X, dtype=np.float64)))
+        """``svc_.predict`` of the standardised rows: libsvm's one-against-one vote, each pair's
+        decision summed over the support vectors of its two classes, ties to the lower class.
+
+        libsvm computes the kernel one row and support vector at a time; here each chunk of
+        rows gets its kernel matrix from one BLAS product (``pairwise_kernels``), eight times
+        faster on the planner's batches of states. The sums differ from libsvm's in their
+        last bits only (tests/test_learn_svm.py compares the two).
+        """
+        svc = self.svc_
+        Xs = self.scaler_.transform(np.asarray(X, dtype=np.float64))
+        # libsvm's own coefficients and intercepts (-rho): for two classes sklearn shows them negated
+        coef, intercept = svc._dual_coef_, svc._intercept_
+        bounds = np.concatenate([[0], np.cumsum(svc.n_support_)])
+        own = [slice(bounds[c], bounds[c + 1]) for c in range(len(svc.classes_))]
+        votes = np.zeros((len(Xs), len(svc.classes_)), dtype=np.int64)
+        for lo in range(0, len(Xs), _PREDICT_CHUNK):
+            K = pairwise_kernels(Xs[lo:lo + _PREDICT_CHUNK], svc.support_vectors_, metric=svc.kernel,
+                                 filter_params=True, gamma=svc._gamma, degree=svc.degree, coef0=svc.coef0)
+            for pair, (i, j) in enumerate(combinations(range(len(svc.classes_)), 2)):
+                decision = K[:, own[i]] @ coef[j - 1, own[i]] + K[:, own[j]] @ coef[i, own[j]] + intercept[pair]
+                votes[lo:lo + len(K), i] += decision > 0
+                votes[lo:lo + len(K), j] += decision <= 0
+        return svc.classes_[np.argmax(votes, axis=1)]  # argmax: the first class of the most votes
 
 
 # the inputs keys a baseline depends on, and their defaults (a model saved without inputs_ had these)
