@@ -140,7 +140,7 @@ def test_particles_are_checked_against_the_neighbours_only_where_the_particles_m
     with pytest.raises(ConfigError, match=r"up to plan.neighbours = 5") as err:  # smoke has 5 neighbours
         validate(compose("smoke", ["plan.particles=6", "plan.models=[paper,particles]"]))
     assert err.value.key == "plan.particles"
-    validate(compose("smoke", ["plan.particles=6"]))
+    validate(compose("smoke", ["plan.particles=6", "plan.models=[paper,local]"]))
 
 
 def test_null_means_all_training_rows_and_every_shard():

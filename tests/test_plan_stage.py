@@ -86,9 +86,9 @@ def test_stage_writes_every_table(planned):
 
 
 def test_closed_loop_table_has_every_goal_and_policy(planned):
-    _, out = planned
+    cfg, out = planned
     summary = pd.read_csv(out / "closed_loop.csv")
-    policies = ["network/paper", "svm/paper", "network/local", "svm/local", "random", "fixed", "oracle"]
+    policies = [*(f"{kind}/{m}" for m in cfg.plan.models for kind in ("network", "svm")), "random", "fixed", "oracle"]
     overall = summary[summary["object_type"] == "all"]
     assert list(overall["policy"]) == policies * 2
     assert overall["goal"].str.split().str[0].tolist() == ["left"] * len(policies) + ["gone"] * len(policies)

@@ -465,7 +465,7 @@ class Plan(Section):
     """closed-loop episodes per goal and policy, each on a fresh random scene"""
     replan: bool = True
     """re-plan from the perceived state after every executed action (else run the plan open-loop)"""
-    models: distinct_list(PlanModel) = ["paper", "local"]
+    models: distinct_list(PlanModel) = ["paper", "particles"]
     """one-step models the network and SVM policies plan with, side by side (aff.plan.model).
     paper: as in [29], a branch adds its effect category's mean effect, and the search follows
     the most probable branch sequence, pruned at `threshold`; conditioned: the mean effect of
@@ -478,8 +478,8 @@ class Plan(Section):
     `prior_weight` of them); particles: the local model, with each effect category's branch
     split into the `particles` nearest of those neighbours, each a branch to where its own
     effect takes the state. The first model also gives the search statistics. By default the
-    paper's model and local, the best measured (README, "Closed loop"); conditioned, which
-    local extends, and particles, which extends local, on request."""
+    paper's model and particles, the best measured on the selection scenes (README, "Closed
+    loop"); conditioned, and local, which particles extends, on request."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
     """conditioned, local and particles: an (object category, action, effect category) needs this many train
     interactions for a mean effect of its own, else (action, effect category)'s is used"""
