@@ -9,8 +9,8 @@ own search, ``aff.plan.search.planner``) and the fixed policy on the same scenes
 the success rate per goal. ``oracle=true`` also runs the oracle on them (``aff.plan.oracle``,
 about as long again): what is achievable there, so that a goal on which no model can gain is
 not read as evidence against one. ``episodes=<file.csv>`` also writes one row per scene and
-policy (goal, episode, object type, policy, outcome, success, actions), to see which scenes a
-choice turns on.
+policy, in the columns of the closed loop's ``episodes.csv`` (``episode_row``), to see which
+scenes a choice turns on.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from aff.config import compose, validate
 from aff.data.atomic import write_text
 from aff.data.shards import ACTIONS
 from aff.paths import ExperimentPaths
-from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, policy_name, run_episode
+from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, episode_row, policy_name, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import load_point
 from aff.plan.oracle import fixed_action, oracle_search
@@ -33,11 +33,6 @@ from aff.plan.scenes import episode_scenes
 from aff.plan.search import planner
 
 OPTIONS = ("experiment", "scenes_seed", "oracle", "episodes")  # the script's own; the rest are config overrides
-
-
-def _row(goal, spec, policy: str, result) -> dict:
-    return dict(goal=str(goal), episode=spec.episode, object_type=spec.object_type, policy=policy,
-                outcome=result.outcome, success=result.success, actions=" ".join(result.actions))
 
 
 def main(argv: list[str]) -> None:
@@ -62,18 +57,19 @@ def main(argv: list[str]) -> None:
         for spec in episode_scenes(scenes_seed, len(goals), plan.episodes, cfg.sim.objects):
             goal = goals[spec.goal_index]
             with SharedScene(world.scene, *world.start(spec)) as scene:
+                start_pose = scene.object_pose()
                 for policy, (model, judge, search) in policies.items():
                     scene.rewind()
                     result = run_episode(scene, scene.perceive, goal, policy, model, judge, plan.depth, search,
                                          plan.replan, ACTIONS)
-                    rows.append(_row(goal, spec, policy, result))
+                    rows.append(episode_row(goal, spec, policy, result, start_pose))
                 scene.rewind()
                 result = run_episode(scene, scene.perceive, goal, "fixed", None, None, plan.depth, None, False,
                                      ACTIONS, fixed=lambda origin: fixed_action(goal, origin, cfg.sim.table))
-                rows.append(_row(goal, spec, "fixed", result))
+                rows.append(episode_row(goal, spec, "fixed", result, start_pose))
             if with_oracle:
                 result, _ = oracle_search(world.scene, *world.start(spec), goal, ACTIONS, plan.depth)
-                rows.append(_row(goal, spec, "oracle", result))
+                rows.append(episode_row(goal, spec, "oracle", result, start_pose))
     table = pd.DataFrame(rows)
     table = table[table["outcome"] != "unseen"]
     if "episodes" in options:
