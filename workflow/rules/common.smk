@@ -116,7 +116,7 @@ MEM_MB = {  # measured peak (MB) in brackets, paper scale, 2026-12-13
 }
 # Longest job of each rule (seconds) in the same run, from the same benchmark files
 # (`longest_s` of bench_pipeline.py), for a cluster's wall-time limit (`runtime`, below).
-LONGEST_S = {  # paper scale, the fresh-clone run of 2026-12-14 (README, "Time on this machine")
+LONGEST_S = {  # paper scale: the longest job of each rule in the fresh-clone run of 2026-12-14, unless noted
     "simulate": 51,
     "scene_figure": 3,
     "featurize": 14,           # one shard of 1,000 interactions (13.5 s at load 5, bench_growth's run)
