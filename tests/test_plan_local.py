@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from aff.plan.goals import Goal
-from aff.plan.model import InView, Local, NearestEffects, NetworkModel, conditioned_effects, seen_extent
+from aff.plan.model import InView, Local, NearestEffects, NetworkModel, conditioned_effects, nearest, seen_extent
 from test_plan_core import ACTIONS, LAYOUT, closed_loop, shift, state
 
 
@@ -33,6 +33,32 @@ def test_nearest_effects_count_and_average_the_k_nearest_starts_of_each_action_b
         NearestEffects.fit(starts, effects, labels, actions, n_actions=2, n_effects=2, k=3)
     with pytest.raises(ValueError, match=r"effect labels span \[0, 1\]; expected \[0, 1\)"):
         NearestEffects.fit(starts, effects, labels, actions, n_actions=2, n_effects=1, k=2)
+
+
+def test_nearest_breaks_ties_at_the_kth_distance_by_the_lowest_index():
+    d2 = np.array([[3.0, 1.0, 2.0, 1.0, 1.0],
+                   [0.5, 2.0, 2.0, 2.0, 0.1]])
+    assert nearest(d2, 2).tolist() == [[1, 3], [0, 4]]
+    assert nearest(d2, 3).tolist() == [[1, 3, 4], [0, 1, 4]]  # row 2: the first of three tied at 2.0
+    # on many ties: the k of a stable sort (which is unique), whatever order the row's values come in
+    rng = np.random.default_rng(0)
+    d2 = rng.integers(0, 6, size=(50, 40)).astype(float)
+    for k in (1, 7, 40):
+        stable = np.sort(np.argsort(d2, axis=1, kind="stable")[:, :k], axis=1)
+        assert np.array_equal(nearest(d2, k), stable)
+
+
+def test_nearest_effects_take_tied_neighbours_by_train_order():
+    # three starts of action 0 at the same distance from the query (standardised: the mean is 0,
+    # so +-1 stay each other's negatives): the first two of them count
+    starts = np.array([[1.0], [-1.0], [1.0], [-1.0], [0.0]])
+    effects = np.array([[1.0], [2.0], [3.0], [7.0], [8.0]])
+    labels = np.array([0, 1, 1, 0, 0])
+    actions = np.array([0, 0, 0, 1, 1])
+    near = NearestEffects.fit(starts, effects, labels, actions, n_actions=2, n_effects=2, k=2)
+    counts, means, nearest_effects, _ = near(np.array([[0.0]]), particles=2)
+    assert counts[0, 0].tolist() == [1, 1] and means[0, 0, :, 0].tolist() == [1.0, 2.0]
+    assert nearest_effects[0, 0, :, 0].tolist() == [1.0, 2.0]
 
 
 def _three_starts(k):

@@ -204,6 +204,27 @@ class DeterministicModel:
 _QUERY_CHUNK = 256
 
 
+def nearest(d2: np.ndarray, k: int) -> np.ndarray:
+    """(n, k) column indices of the k smallest entries of each row of ``d2``, in index order; of
+    entries equal to the k-th smallest, the lowest indices. (Which of them ``np.argpartition``
+    returns depends on the sorting code numpy picks for the CPU.)"""
+    n, m = d2.shape
+    if k == m:
+        return np.tile(np.arange(m), (n, 1))
+    part = np.argpartition(d2, k, axis=1)  # the (k+1)-th smallest in place k, none larger before it
+    near = np.sort(part[:, :k], axis=1)
+    rows = np.arange(n)
+    kth = np.take_along_axis(d2, near, axis=1).max(axis=1)
+    tied = np.flatnonzero(kth == d2[rows, part[:, k]])
+    if len(tied):  # the k-th value recurs beyond the k: of its entries, those of lowest index
+        sub = d2[tied]
+        kth = kth[tied, None]
+        at = sub == kth
+        room = k - (sub < kth).sum(axis=1, keepdims=True)
+        near[tied] = np.nonzero((sub < kth) | (at & (np.cumsum(at, axis=1) <= room)))[1].reshape(len(tied), k)
+    return near
+
+
 class Neighbourhood(NamedTuple):
     """What ``NearestEffects`` found for a batch of n states, per action (A) and effect category (E)."""
 
@@ -222,6 +243,11 @@ class NearestEffects:
     train-split spread), so position and shape count alike. Brute force over every train start
     state of the action: the planner asks for a few thousand states per search, and a k-d tree
     does no better than a matrix product in 43 dimensions.
+
+    Of train starts at the same distance, the lower index counts (``nearest``):
+    ``np.argpartition`` breaks such ties one way with numpy's AVX2 sorting and another without,
+    and the synthetic world of ``tests/test_plan_models.py``, where half the queries meet a tie
+    at the k-th distance, planned differently on two machines.
     """
 
     starts: tuple[np.ndarray, ...]  # per action: standardised train start states (n_a, F)
@@ -251,7 +277,7 @@ class NearestEffects:
         scale = np.where(spread > 0, spread, 1.0)  # a constant feature counts for nothing
         z = (starts - mean) / scale
         by = [actions == a for a in range(n_actions)]
-        # distances in float32, twice as fast: only neighbours at distances equal to float32 precision may swap
+        # distances in float32, twice as fast; in float64 the paper run's closed loop is the same, episode for episode
         per_action = tuple(z[m].astype(np.float32) for m in by)
         return cls(per_action, tuple((x * x).sum(axis=1) for x in per_action), tuple(effects[m] for m in by),
                    tuple(labels[m] for m in by), mean, scale, n_effects, k)
@@ -270,8 +296,11 @@ class NearestEffects:
         for a, (x, norms, effects, labels) in enumerate(zip(self.starts, self.norms, self.effects, self.labels)):
             for lo in range(0, n, _QUERY_CHUNK):  # a chunk's float32 distances: 8 MB for 7,500 starts
                 q = z[lo:lo + _QUERY_CHUNK]
-                d2 = (q * q).sum(axis=1)[:, None] - 2.0 * q @ x.T + norms[None, :]
-                near = np.argpartition(d2, self.k - 1, axis=1)[:, :self.k]  # (chunk, k)
+                d2 = q @ x.T  # |q|^2 - 2 q.x + |x|^2, in place: temporaries of this size cost as much as the product
+                d2 *= -2.0
+                d2 += norms[None, :]
+                d2 += (q * q).sum(axis=1)[:, None]
+                near = nearest(d2, self.k)  # (chunk, k)
                 onehot = (labels[near][..., None] == np.arange(self.n_effects)).astype(float)  # (chunk, k, E)
                 counts[lo:lo + len(q), a] = onehot.sum(axis=1)
                 means[lo:lo + len(q), a] = np.einsum("qke,qkf->qef", onehot, effects[near])
