@@ -2,8 +2,6 @@ import os
 
 import pytest
 
-import aff  # noqa: F401  (first: pins the CPU's vector code, aff.numerics, before a test imports numpy or torch)
-
 # Tests never open a display and never log into the project's own MLflow store.
 os.environ.setdefault("MPLBACKEND", "Agg")
 # One thread for BLAS, OpenMP and torch (read when they load, so before any test imports them):
