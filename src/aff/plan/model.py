@@ -219,9 +219,9 @@ def nearest(d2: np.ndarray, k: int) -> np.ndarray:
     if len(tied):  # the k-th value recurs beyond the k: of its entries, those of lowest index
         sub = d2[tied]
         kth = kth[tied, None]
-        at = sub == kth
-        room = k - (sub < kth).sum(axis=1, keepdims=True)
-        near[tied] = np.nonzero((sub < kth) | (at & (np.cumsum(at, axis=1) <= room)))[1].reshape(len(tied), k)
+        below, at = sub < kth, sub == kth
+        room = k - below.sum(axis=1, keepdims=True)
+        near[tied] = np.nonzero(below | (at & (np.cumsum(at, axis=1) <= room)))[1].reshape(len(tied), k)
     return near
 
 
