@@ -11,13 +11,15 @@ from aff.plan.model import (
     Local,
     NearestEffects,
     NetworkModel,
+    Released,
     conditioned_effects,
     effect_prototypes,
+    rest_ceiling,
     seen_extent,
 )
 from aff.plan.oracle import fixed_action
 from aff.plan.report import UpperBoundViolated, closed_loop_summary
-from aff.plan.search import best_first
+from aff.plan.search import best_first, most_likely_to_succeed
 from test_plan_core import ACTIONS, LAYOUT, categorize, closed_loop, shift, state
 
 WORKSPACE = {"x_min": -0.3, "x_max": 0.3, "y_min": -0.4, "y_max": 0.4}
@@ -75,9 +77,76 @@ def test_keep_category_freezes_the_start_states_category():
     effects = np.stack([shift() - state(kind=1.0) + state(kind=0.0), shift()])
     box = state(kind=1.0)
     for keep, expected in ((False, BALL), (True, BOX)):
-        model = _network(effects, keep_category=keep).given(box)
+        model = _network(effects, keep_category=keep).given(box, box)
         child = model.branches(box[None])[1][0, 0, 0]
         assert int(model.categorize(child[None])[0]) == expected
+
+
+def test_a_held_start_is_put_down_at_the_origins_height_and_nothing_else_moves():
+    model = Released(_network(np.stack([shift(dy=0.1), shift()])), LAYOUT, ceiling=0.05)
+    with pytest.raises(RuntimeError, match=r"given\(origin, start\)"):
+        model.branches(state()[None])
+    origin = state(x=0.1, y=0.2, z=0.03)
+    model = model.given(origin, origin)
+    held, resting = state(x=0.15, y=0.25, z=0.14, size=0.06), state(x=-0.1, z=0.045)
+    released = model.release(np.stack([held, resting]))
+    z_min, z_max = LAYOUT.names.index("z_min"), LAYOUT.names.index("z_max")
+    assert released[0, z_min] == pytest.approx(0.03) and released[0, z_max] == pytest.approx(0.09)  # 11 cm down
+    others = [i for i in range(len(LAYOUT.names)) if i not in (z_min, z_max)]
+    assert np.array_equal(released[0, others], held[others])  # it lands where the hand is
+    assert np.array_equal(released[1], resting)  # below the ceiling: on the table already
+    proba, children = model.branches(held[None])
+    expected = model.base.branches(released[:1])
+    assert np.array_equal(proba, expected[0]) and np.array_equal(children, expected[1])
+    init = np.stack([state(z=0.03), state(z=0.048), state(z=0.2, visible=0.0)])
+    assert rest_ceiling(init, LAYOUT, 0.5) == pytest.approx(0.048)  # the invisible one does not count
+
+
+def test_a_predicted_lift_puts_the_object_back_where_it_was_lifted_from():
+    # the lift's effect also turns the object (polar_00 +0.5, as the hand's view of it changes);
+    # the release puts back the object as it was, not the held one lowered
+    lift = shift(dz=0.11)
+    lift[LAYOUT.names.index("polar_00")] = 0.5
+    model = Released(_network(np.stack([lift, shift(dy=0.1)])), LAYOUT, ceiling=0.05)
+    start = state(z=0.03)
+    model = model.given(start, start)
+    held = model.branches(start[None])[1][0, ACTIONS.index("lift"), 0]
+    assert np.array_equal(model.release(held[None])[0], start)
+    proba, children = model.branches(held[None])
+    assert np.array_equal(children, model.base.branches(start[None])[1])
+    unknown = held.copy()
+    unknown[LAYOUT.names.index("x_min")] += 1e-3  # a held state it did not predict: lowered
+    assert model.release(unknown[None])[0, LAYOUT.names.index("polar_00")] == held[LAYOUT.names.index("polar_00")]
+
+
+def test_a_held_small_ball_is_planned_as_the_ball_it_is_and_not_lifted_again_for_gone():
+    # The categoriser tells a ball held 11 cm up from one on the table only by its height, and
+    # takes it for category 1 (say, a large ball) that every action takes off the table, a
+    # lift likeliest; a ball at rest rolls off under a push with 0.9, and a lift lifts it.
+    z_min = LAYOUT.names.index("z_min")
+
+    def by_height(states):
+        return (np.asarray(states)[:, z_min] > 0.1).astype(int)
+
+    gone, lifted, still = shift(dvis=-1.0), shift(dz=0.11), shift()
+    table = np.zeros((2, len(ACTIONS), 3))  # effect categories: 0 gone, 1 lifted, 2 nothing
+    table[0, :3] = (0.9, 0.0, 0.1)
+    table[0, 3] = (0.0, 1.0, 0.0)
+    table[1, :3] = (0.95, 0.0, 0.05)  # at rest, category 1 is what a ball held up looks like
+    table[1, 3] = (0.97, 0.0, 0.03)
+    network = NetworkModel(table, by_height, np.stack([gone, lifted, still]), ACTIONS, keep_category=True)
+    goal, origin = Goal("gone", 0.0, LAYOUT), state(z=0.03)
+    held = origin + lifted
+    unreleased = most_likely_to_succeed(network, goal, origin, held, 1)
+    assert unreleased.actions == ("lift",) and unreleased.probability == pytest.approx(0.97)
+    model = Released(network, LAYOUT, ceiling=0.05)
+    plan = most_likely_to_succeed(model, goal, origin, held, 1)
+    assert plan.actions == ("push_left",) and plan.probability == pytest.approx(0.9)
+    after_lift = model.given(origin, held).branches(held[None])[1][0, ACTIONS.index("lift"), 1]
+    assert after_lift[z_min] == pytest.approx(held[z_min])  # lifted again to the hand's height, not above it
+    # from the table, a lift first wastes a step: three pushes (0.999) beat a lift and two (0.99)
+    plan = most_likely_to_succeed(model, goal, origin, origin, 3)
+    assert plan.actions == ("push_left",) * 3 and plan.probability == pytest.approx(0.999)
 
 
 # --------------------------------------------------------------- a synthetic world
@@ -229,6 +298,35 @@ def test_most_likely_to_succeed_is_the_best_of_every_sequence(seed):
         assert success_probability(model, g, s, s, plan.actions) == pytest.approx(plan.probability)
 
 
+def test_a_longer_sequence_does_not_win_by_the_rounding_of_its_sum():
+    # push_left reaches the goal for sure in one branch; lift does nothing, after which push_left
+    # reaches it in two branches whose probabilities sum to 1 + 2^-52 in floating point
+    start, after_lift = state(y=0.0), state(y=0.0, kind=0.5)
+    goal = Goal("left", 0.15, LAYOUT)
+
+    class Rounding:
+        actions = ACTIONS
+
+        def given(self, origin, start):
+            return self
+
+        def branches(self, states):
+            proba = np.zeros((len(states), len(ACTIONS), 2))
+            children = np.repeat(states[:, None, None, :], 2, axis=2).repeat(len(ACTIONS), axis=1).copy()
+            for i, s in enumerate(states):
+                left = ACTIONS.index("push_left")
+                children[i, left] += shift(dy=0.2)
+                lifted_before = s[LAYOUT.names.index("polar_00")] == 0.5
+                proba[i, left] = (0.5, 0.5 + 2.0 ** -52) if lifted_before else (1.0, 0.0)
+                proba[i, ACTIONS.index("lift"), 0] = 1.0
+                children[i, ACTIONS.index("lift"), 0] = after_lift
+            return proba, children
+
+    plan = most_likely_to_succeed(Rounding(), goal, start, start, 2)
+    assert 0.5 + (0.5 + 2.0 ** -52) > 1.0  # what would win without the tolerance
+    assert plan.actions == ("push_left",) and plan.probability == 1.0
+
+
 def test_memoized_answers_as_its_base_and_asks_it_once_per_state():
     from aff.plan.model import Memoized
 
@@ -238,7 +336,7 @@ def test_memoized_answers_as_its_base_and_asks_it_once_per_state():
     class Counting:
         actions = base.actions
 
-        def given(self, start):
+        def given(self, origin, start):
             return self
 
         def branches(self, states):

@@ -33,8 +33,10 @@ from aff.plan.model import (
     NearestEffects,
     NetworkModel,
     OneStepModel,
+    Released,
     conditioned_effects,
     effect_prototypes,
+    rest_ceiling,
     seen_extent,
 )
 from aff.schema import PLAN_MODELS
@@ -96,7 +98,7 @@ class LearnedPoint:
         """The network and SVM one-step models of ``model`` (one of ``aff.schema.PLAN_MODELS``).
         The models beyond the paper's read the ``plan`` config section: ``conditioned`` its
         ``min_branch_count`` and ``visible_min`` (``aff.plan.model.InView``, over the train split's
-        ``seen_extent``), ``local`` these and ``neighbours`` and ``prior_weight``
+        ``seen_extent``; a held object released first, ``aff.plan.model.Released``), ``local`` these and ``neighbours`` and ``prior_weight``
         (``aff.plan.model.Local``), ``particles`` all of these and ``particles``."""
         if model not in PLAN_MODELS:
             raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
@@ -136,7 +138,9 @@ class LearnedPoint:
             network_model = Local(network_model, near, plan.prior_weight, particles)
             svm_model = Local(svm_model, near, None, particles)
         extent = seen_extent(init, final, self.layout, plan.visible_min)
-        network_model, svm_model = (InView(m, self.layout, extent, plan.visible_min) for m in (network_model, svm_model))
+        ceiling = rest_ceiling(init, self.layout, plan.visible_min)
+        network_model, svm_model = (InView(Released(m, self.layout, ceiling), self.layout, extent, plan.visible_min)
+                                    for m in (network_model, svm_model))
         return LearnedModels(network=self.network, network_model=network_model, svm_model=svm_model,
                              layout=self.layout, features=df)
 

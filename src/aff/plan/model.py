@@ -17,7 +17,9 @@ The predicted next state (``plan.model``):
   lets the position features change the category), and the prediction keeps to what the
   camera can see (``InView``): an object whose predicted centre lies beyond where any
   object was seen on the table (``seen_extent``) is not visible, and an object no longer
-  visible has no next state.
+  visible has no next state. An object held up after a lift is predicted from where the
+  hand puts it down before the next action, the state it was lifted from (``Released``), as
+  the simulator does.
 
 - ``local``: the conditioned model, with each branch's next state and probability taken from
   the train interactions of the action whose start states lie nearest the state (``Local``,
@@ -55,8 +57,9 @@ class OneStepModel(Protocol):
         branches are the effect categories, p(e | state, a), followed by any of the model's own
         (``Local.particles``)."""
 
-    def given(self, start: np.ndarray) -> "OneStepModel":
-        """The model for a search from the perceived state ``start``."""
+    def given(self, origin: np.ndarray, start: np.ndarray) -> "OneStepModel":
+        """The model for a search from the perceived state ``start`` of an episode whose object was
+        first seen as ``origin`` (resting on the table)."""
 
 
 def effect_prototypes(effects: np.ndarray, labels: np.ndarray, n_effects: int) -> np.ndarray:
@@ -159,7 +162,7 @@ class NetworkModel:
         """Tabulate ``network.query("effect", {"object": o, "action": a})`` for all o, a."""
         return cls(effect_table(network, n_objects, len(actions)), categorize, effects, tuple(actions), keep_category)
 
-    def given(self, start: np.ndarray) -> "NetworkModel":
+    def given(self, origin: np.ndarray, start: np.ndarray) -> "NetworkModel":
         return replace(self, categorize=_category_of(self.categorize, start)) if self.keep_category else self
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -184,7 +187,7 @@ class DeterministicModel:
         if self.effects.shape[0] > 1 and self.categorize is None:
             raise ValueError("effect vectors per object category need the categorize function")
 
-    def given(self, start: np.ndarray) -> "DeterministicModel":
+    def given(self, origin: np.ndarray, start: np.ndarray) -> "DeterministicModel":
         if not self.keep_category or self.categorize is None:
             return self
         return replace(self, categorize=_category_of(self.categorize, start))
@@ -323,8 +326,8 @@ class _OverBase:
     def actions(self) -> tuple[str, ...]:
         return self.base.actions
 
-    def given(self, start: np.ndarray):
-        return replace(self, base=self.base.given(start))
+    def given(self, origin: np.ndarray, start: np.ndarray):
+        return replace(self, base=self.base.given(origin, start))
 
 
 @dataclass
@@ -414,6 +417,75 @@ class InView(_OverBase):
         return proba, children
 
 
+def rest_ceiling(init_states: np.ndarray, layout: "FeatureLayout", visible_min: float) -> float:
+    """The highest z_min of any visible object in these start states: every start rests on the
+    table, so an object seen higher than that is held up by the hand (``Released``)."""
+    states = np.asarray(init_states, dtype=float)
+    states = states[layout.column(states, VISIBILITY_FEATURE) >= visible_min]
+    if not len(states):
+        raise ValueError("no visible object in the start states: no rest height seen")
+    return float(layout.column(states, "z_min").max())
+
+
+@dataclass
+class Released(_OverBase):
+    """``base`` with the hand letting go of a lifted object before the next action, as the
+    simulator does (``aff.sim.actions.release``: the hand goes straight down by the lift's
+    height, puts the object back where it was lifted from and opens).
+
+    A state whose object's z_min lies above ``ceiling`` (``rest_ceiling`` of the train split's
+    start states) is held, and ``base`` predicts every action from it as from where the release
+    leaves the object:
+    - a held state that this model predicted: the state its lift started from;
+    - a held start (a search after a real lift): the start with its z features lowered so that
+      z_min is the rest height of the search's ``origin`` (``given``: the object as first seen,
+      on the table); its other features stay as the camera saw them in the hand.
+
+    Without this a held object is judged from neighbours and a category of states that never
+    occur at rest: a small ball held up is categorised as a large one that rolls off under any
+    action, and a lift from the hand is predicted to raise it out of view. With only the
+    lowering, a predicted held state keeps the shape features seen in the hand, whose
+    neighbours made a lift look like a good first step towards a push goal.
+    """
+
+    base: OneStepModel
+    layout: "FeatureLayout"
+    ceiling: float
+    rest: float = float("nan")  # z_min of the origin, set by ``given``
+    _lifted_from: dict = field(default_factory=dict)  # predicted held state (bytes) -> the state lifted
+
+    def given(self, origin: np.ndarray, start: np.ndarray) -> "Released":
+        rest = float(self.layout.column(origin, "z_min"))
+        start = Released(self.base, self.layout, self.ceiling, rest).release(np.asarray(start, dtype=float)[None])[0]
+        return Released(self.base.given(origin, start), self.layout, self.ceiling, rest)
+
+    def _z(self) -> tuple[int, int]:
+        return self.layout.names.index("z_min"), self.layout.names.index("z_max")
+
+    def release(self, states: np.ndarray) -> np.ndarray:
+        """``states`` with each held object where the release leaves it (a copy)."""
+        if np.isnan(self.rest):
+            raise RuntimeError("Released needs the search's origin for the rest height: call given(origin, start)")
+        states = np.array(states, dtype=float)
+        z_min, z_max = self._z()
+        for i in np.flatnonzero(states[:, z_min] > self.ceiling):
+            before = self._lifted_from.get(states[i].tobytes())
+            if before is None:
+                drop = max(states[i, z_min] - self.rest, 0.0)
+                states[i, z_min] -= drop
+                states[i, z_max] -= drop
+            else:
+                states[i] = before
+        return states
+
+    def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        released = self.release(states)
+        proba, children = self.base.branches(released)
+        for i, a, b in zip(*np.nonzero(children[..., self._z()[0]] > self.ceiling)):
+            self._lifted_from[children[i, a, b].tobytes()] = released[i]
+        return proba, children
+
+
 @dataclass
 class Memoized(_OverBase):
     """``base`` remembering its answer for every state it was asked about.
@@ -425,8 +497,8 @@ class Memoized(_OverBase):
     base: OneStepModel
     _seen: dict = field(default_factory=dict)  # state bytes -> (p(e | state, a), next states)
 
-    def given(self, start: np.ndarray) -> "Memoized":
-        base = self.base.given(start)
+    def given(self, origin: np.ndarray, start: np.ndarray) -> "Memoized":
+        base = self.base.given(origin, start)
         return self if base is self.base else Memoized(base)
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -92,7 +92,8 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         "- `conditioned`: a branch adds the mean effect of the (object category, action, effect category) "
         f"where it has at least {plan.min_branch_count} train interactions, the object keeps its category along "
         "the predicted path, an object whose predicted centre lies beyond where objects were seen on the table "
-        "(train split) is gone, and the "
+        "(train split) is gone, an object held up after a lift is predicted from where the next action's "
+        "release puts it (the state it was lifted from, as the simulator puts it back), and the "
         "plan is the action sequence most likely to reach the goal summed over every branch;",
         f"- `local`: the conditioned model, but a branch adds the mean effect of the {plan.neighbours} train "
         "interactions of the action whose start states lie nearest the state (standardised features) that ended "

@@ -69,7 +69,7 @@ def best_first(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.nd
     """
     _check(depth, threshold)
     start = np.asarray(start, dtype=float)
-    model = model.given(start)
+    model = model.given(origin, start)
     tie = itertools.count()
     heap = [(0.0, 0, (), next(tie), (start,))]  # (cost, depth, branches, tie, predicted states)
     expanded = 0
@@ -102,7 +102,7 @@ def exhaustive(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.nd
     Level by level, so that the model sees each level as one batch.
     """
     _check(depth, 0.0)
-    model = model.given(np.asarray(start, dtype=float))
+    model = model.given(np.asarray(origin, dtype=float), np.asarray(start, dtype=float))
     states = np.asarray(start, dtype=float)[None, :]
     costs = np.zeros(1)
     seqs: list[tuple] = [()]
@@ -138,7 +138,7 @@ def success_probability(model: OneStepModel, goal: Goal, origin: np.ndarray, sta
 
     Sums over every effect branch; execution stops as soon as the goal is reached.
     """
-    model = model.given(np.asarray(start, dtype=float))
+    model = model.given(np.asarray(origin, dtype=float), np.asarray(start, dtype=float))
     index = {a: i for i, a in enumerate(model.actions)}
     unknown = [a for a in actions if a not in index]
     if unknown:
@@ -169,6 +169,12 @@ class SequencePlan:
         return len(self.actions)
 
 
+# Success probabilities equal to this many decimals tie: a sum over more branches can exceed
+# the same sum over fewer by its rounding (1 + 7e-16 against 1.0 was seen), and would otherwise
+# make a longer sequence, one that starts with a useless action, the better one.
+_TIE_DECIMALS = 12
+
+
 def most_likely_to_succeed(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.ndarray,
                            depth: int) -> SequencePlan:
     """The action sequence of at most ``depth`` actions with the highest probability of reaching
@@ -177,12 +183,12 @@ def most_likely_to_succeed(model: OneStepModel, goal: Goal, origin: np.ndarray, 
 
     Level by level over the whole tree: the probability mass that reaches the goal at level d
     is credited to the action prefix of length d; a sequence's success is the sum over its
-    prefixes. Ties go to shorter sequences, then to earlier actions. Raises
+    prefixes. Ties (to ``_TIE_DECIMALS``) go to shorter sequences, then to earlier actions. Raises
     :class:`NoPlanFound` when no sequence can reach the goal.
     """
     _check(depth, 0.0)
     start = np.asarray(start, dtype=float)
-    model = model.given(start)
+    model = model.given(origin, start)
     n_actions = len(model.actions)
     if goal.reached(origin, start):
         return SequencePlan((), 1.0, 0)
@@ -207,14 +213,14 @@ def most_likely_to_succeed(model: OneStepModel, goal: Goal, origin: np.ndarray, 
             break
     if not credit:
         raise NoPlanFound(goal, depth, expanded, None)
-    best, best_key = None, None
+    best, best_key, best_p = None, None, 0.0
     for seq in itertools.chain.from_iterable(itertools.product(range(n_actions), repeat=d)
                                              for d in range(1, depth + 1)):
         p = sum(credit.get(seq[:k], 0.0) for k in range(1, len(seq) + 1))
-        key = (-p, len(seq), seq)
+        key = (-round(p, _TIE_DECIMALS), len(seq), seq)
         if p > 0.0 and (best_key is None or key < best_key):
-            best, best_key = seq, key
-    return SequencePlan(tuple(model.actions[a] for a in best), -best_key[0], expanded)
+            best, best_key, best_p = seq, key, p
+    return SequencePlan(tuple(model.actions[a] for a in best), best_p, expanded)
 
 
 def _decode(code: int, length: int, n_actions: int) -> tuple[int, ...]:
