@@ -32,7 +32,7 @@ from aff.plan.closed_loop import PlanningWorld, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import load_point
 from aff.plan.scenes import episode_scenes
-from aff.plan.search import best_first, most_likely_to_succeed
+from aff.plan.search import PlanningPolicy, best_first, most_likely_to_succeed
 
 
 def main(argv: list[str]) -> None:
@@ -64,9 +64,9 @@ def main(argv: list[str]) -> None:
                 for kind in ("network", "svm"):
                     m = models[name]
                     perceive, _ = world.start(spec)
-                    result = run_episode(world.scene, perceive, goal, kind, getattr(m, f"{kind}_model"),
-                                         m.network_model, plan.depth, search, plan.replan, m.network_model.actions,
-                                         spec.action_rng())
+                    planning = PlanningPolicy(getattr(m, f"{kind}_model"), m.network_model, search)
+                    result = run_episode(world.scene, perceive, goal, kind, plan.depth, plan.replan,
+                                         m.network_model.actions, planning, spec.action_rng())
                     if result.outcome != "unseen":
                         rows.append(dict(goal=str(goal), policy=f"{kind}: {variant}", success=result.success))
     oracle = pd.read_csv(exp.oracle)

@@ -30,7 +30,7 @@ from aff.plan.goals import make_goals
 from aff.plan.learned import load_point
 from aff.plan.oracle import fixed_action, oracle_search
 from aff.plan.scenes import episode_scenes
-from aff.plan.search import planner
+from aff.plan.search import PlanningPolicy, planner
 
 OPTIONS = ("experiment", "scenes_seed", "oracle", "episodes")  # the script's own; the rest are config overrides
 
@@ -49,8 +49,8 @@ def main(argv: list[str]) -> None:
     for name in plan.models:
         m = point.one_step(name, plan)
         for kind in PLANNERS:
-            policies[policy_name(kind, name)] = (getattr(m, f"{kind}_model"), m.network_model,
-                                                 planner(name, plan.threshold))
+            policies[policy_name(kind, name)] = PlanningPolicy(getattr(m, f"{kind}_model"), m.network_model,
+                                                               planner(name, plan.threshold))
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, m.layout, plan.visible_min)
     rows, t0 = [], time.perf_counter()
     with PlanningWorld(cfg) as world:
@@ -58,14 +58,14 @@ def main(argv: list[str]) -> None:
             goal = goals[spec.goal_index]
             with SharedScene(world.scene, *world.start(spec)) as scene:
                 start_pose = scene.object_pose()
-                for policy, (model, judge, search) in policies.items():
+                for policy, planning in policies.items():
                     scene.rewind()
-                    result = run_episode(scene, scene.perceive, goal, policy, model, judge, plan.depth, search,
-                                         plan.replan, ACTIONS)
+                    result = run_episode(scene, scene.perceive, goal, policy, plan.depth, plan.replan, ACTIONS,
+                                         planning)
                     rows.append(episode_row(goal, spec, policy, result, start_pose))
                 scene.rewind()
-                result = run_episode(scene, scene.perceive, goal, "fixed", None, None, plan.depth, None, False,
-                                     ACTIONS, fixed=lambda origin: fixed_action(goal, origin, cfg.sim.table))
+                result = run_episode(scene, scene.perceive, goal, "fixed", plan.depth, False, ACTIONS,
+                                     fixed=lambda origin: fixed_action(goal, origin, cfg.sim.table))
                 rows.append(episode_row(goal, spec, "fixed", result, start_pose))
             if with_oracle:
                 result, _ = oracle_search(world.scene, *world.start(spec), goal, ACTIONS, plan.depth)

@@ -52,9 +52,14 @@ def test_docstrings_and_comments_change_no_hash_and_code_does(tmp_path):
 
 def test_the_pipelines_stages_run_the_code_they_should(tmp_path):
     simulate, plan, learn = modules("aff.apps.simulate"), modules("aff.apps.plan"), modules("aff.apps.learn_point")
+    oracle = modules("aff.apps.oracle")
     assert "aff.sim.world" in simulate and "aff.sim.world" in plan  # planning executes in the simulator
+    # the oracle and the fixed policy need no learned model: a new planner must not rerun them
+    assert "aff.plan.closed_loop" in oracle and not any(m.startswith(("aff.plan.search", "aff.plan.model", "aff.learn"))
+                                                        for m in oracle)
     assert not any(m.startswith(("aff.plan", "aff.learn")) for m in simulate)
     assert "aff.learn.bayesnet" in learn and not any(m.startswith("aff.sim") for m in learn)
     copy = shutil.copytree(Path(aff.__file__).parent, tmp_path / "aff")
     (copy / "plan" / "search.py").write_text((copy / "plan" / "search.py").read_text() + "\nX = 1\n")
     assert code_hash("simulate", copy) == code_hash("simulate") and code_hash("plan", copy) != code_hash("plan")
+    assert code_hash("oracle", copy) == code_hash("oracle")

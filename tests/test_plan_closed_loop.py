@@ -10,7 +10,7 @@ from aff.data.shards import ACTIONS
 from aff.plan.closed_loop import OUTCOMES, PlanningWorld, perceiver, run_episode
 from aff.plan.goals import FeatureLayout, Goal
 from aff.plan.model import NetworkModel
-from aff.plan.search import planner
+from aff.plan.search import PlanningPolicy, planner
 
 pytestmark = pytest.mark.slow  # runs PyBullet
 
@@ -44,8 +44,8 @@ def _episode(world, goal, policy, seed, object_type="box_small", depth=2):
     rng = np.random.default_rng(seed)
     scene.reset(object_type, rng)
     before = scene.object_pose()
-    result = run_episode(scene, perceiver(scene, featurize, rng), goal, policy, MODEL, MODEL, depth=depth,
-                         search=planner("paper", 0.15), replan=True, actions=ACTIONS,
+    result = run_episode(scene, perceiver(scene, featurize, rng), goal, policy, depth=depth, replan=True,
+                         actions=ACTIONS, planning=PlanningPolicy(MODEL, MODEL, planner("paper", 0.15)),
                          action_rng=np.random.default_rng(seed + 1))
     return before, result
 
@@ -80,9 +80,9 @@ def test_a_planning_policy_needs_a_model(world):
     scene, featurize = world
     rng = np.random.default_rng(1)
     scene.reset("box_small", rng)
-    with pytest.raises(ValueError, match="policy 'greedy' plans, so it needs a one-step model and a search"):
-        run_episode(scene, perceiver(scene, featurize, rng), Goal("left", 0.06, LAYOUT), "greedy", None, None,
-                    depth=2, search=None, replan=True, actions=ACTIONS)
+    with pytest.raises(ValueError, match=r"policy 'greedy' plans, so it needs its planning \(aff.plan.search"):
+        run_episode(scene, perceiver(scene, featurize, rng), Goal("left", 0.06, LAYOUT), "greedy", depth=2,
+                    replan=True, actions=ACTIONS)
 
 
 # ------------------------------------------- the oracle in a scripted scene

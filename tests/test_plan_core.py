@@ -8,7 +8,7 @@ import numpy as np
 from aff.data.features import feature_names
 from aff.plan.closed_loop import run_episode
 from aff.plan.goals import FeatureLayout
-from aff.plan.search import planner
+from aff.plan.search import PlanningPolicy, planner
 
 ACTIONS = ("push_left", "push_right", "push_forward", "lift")
 LAYOUT = FeatureLayout(feature_names())
@@ -25,8 +25,9 @@ def closed_loop(models, world, starts, goals):
             results = []
             for start in starts:
                 w = world(start)
-                results.append(run_episode(w, lambda w=w: w.state.copy(), goal, f"network/{name}", model, model,
-                                           depth=3, search=planner(name, 0.15), replan=True, actions=ACTIONS))
+                results.append(run_episode(w, lambda w=w: w.state.copy(), goal, f"network/{name}", depth=3,
+                                           replan=True, actions=ACTIONS,
+                                           planning=PlanningPolicy(model, model, planner(name, 0.15))))
             success[name, goal.kind] = np.mean([r.success for r in results])
             first[name, goal.kind] = [r.actions[:1] for r in results]
     return success, first

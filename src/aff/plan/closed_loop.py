@@ -20,16 +20,14 @@ the camera does not see at the start is recorded as ``unseen`` and not attempted
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Protocol
 
 import numpy as np
 
 from aff.data import range_codec
 from aff.data.features import VISIBILITY_FEATURE
 from aff.plan.goals import Goal
-from aff.plan.model import OneStepModel
 from aff.plan.scenes import EpisodeScene
-from aff.plan.search import NoPlanFound, Search, success_probability
 
 PLANNERS = ("network", "svm")  # the policies that plan, each with every one-step model
 MODEL_FREE = ("random", "fixed")
@@ -136,6 +134,18 @@ class SharedScene:
             self.scene.forget(snap)
 
 
+class Planning(Protocol):
+    """How a planning policy plans, as ``run_episode`` asks it (``aff.plan.search.PlanningPolicy``).
+    This module leaves the search to it, so that the oracle, which runs episodes of the fixed
+    policy, does not depend on the planner's code."""
+
+    def plan(self, goal: Goal, origin: np.ndarray, state: np.ndarray, depth: int):
+        """A plan (``actions``, ``probability``) of at most ``depth`` actions from ``state``, or None."""
+
+    def score(self, goal: Goal, origin: np.ndarray, state: np.ndarray, actions: tuple[str, ...]) -> float:
+        """The open-loop success probability of ``actions`` under the network, the first plan's judge."""
+
+
 @dataclass(frozen=True)
 class EpisodeResult:
     success: bool
@@ -147,20 +157,19 @@ class EpisodeResult:
     final_pose: tuple[float, ...]
 
 
-def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: str, model: OneStepModel | None,
-                judge: OneStepModel | None, depth: int, search: Search | None, replan: bool, actions: tuple[str, ...],
+def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: str, depth: int, replan: bool,
+                actions: tuple[str, ...], planning: Planning | None = None,
                 action_rng: np.random.Generator | None = None,
                 fixed: Callable[[np.ndarray], str] | None = None) -> EpisodeResult:
     """One episode in an already reset ``scene``; ``perceive`` senses and featurises it.
 
-    The planners plan with ``search`` (``aff.plan.search.planner``) over ``model``; ``judge``
-    (the network model) scores their first plan's predicted success; ``action_rng`` draws the
-    random policy's actions; ``fixed`` gives the fixed policy's action from the first
-    perceived state.
+    The planners plan with ``planning`` (``aff.plan.search.PlanningPolicy``: a search over a
+    one-step model, its first plan scored by the network); ``action_rng`` draws the random
+    policy's actions; ``fixed`` gives the fixed policy's action from the first perceived state.
     """
-    if policy not in MODEL_FREE and (model is None or search is None):
-        raise ValueError(f"policy {policy!r} plans, so it needs a one-step model and a search; the policies "
-                         f"without one are {list(MODEL_FREE)}")
+    if policy not in MODEL_FREE and planning is None:
+        raise ValueError(f"policy {policy!r} plans, so it needs its planning (aff.plan.search.PlanningPolicy); "
+                         f"the policies without one are {list(MODEL_FREE)}")
     origin = perceive()
     state = origin
     executed: list[str] = []
@@ -177,16 +186,15 @@ def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: s
             action = fixed(origin)
         else:
             if plan is None or replan or plan_step == len(plan):
-                try:
-                    plan = search(model, goal, origin, state, depth - len(executed))
-                except NoPlanFound:
+                plan = planning.plan(goal, origin, state, depth - len(executed))
+                if plan is None:
                     outcome = "no_plan"
                     break
                 if executed:
                     replans += 1
                 else:
                     first_p = plan.probability
-                    first_success = success_probability(judge, goal, origin, state, plan.actions)
+                    first_success = planning.score(goal, origin, state, plan.actions)
                 plan_step = 0
             action = plan.actions[plan_step]
             plan_step += 1

@@ -100,7 +100,7 @@ def run_oracle(cfg, exp: ExperimentPaths) -> None:
             goal = goals[spec.goal_index]
             perceive, _ = world.start(spec)
             start_pose = world.scene.object_pose()
-            result = run_episode(world.scene, perceive, goal, "fixed", None, None, plan.depth, None, False, ACTIONS,
+            result = run_episode(world.scene, perceive, goal, "fixed", plan.depth, False, ACTIONS,
                                  fixed=lambda origin: fixed_action(goal, origin, sim.table))
             rows.append({**episode_row(goal, spec, "fixed", result, start_pose), "simulated": len(result.actions)})
             perceive, noise = world.start(spec)

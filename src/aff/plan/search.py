@@ -235,6 +235,25 @@ def _decode(code: int, length: int, n_actions: int) -> tuple[int, ...]:
 Search = Callable[[OneStepModel, Goal, np.ndarray, np.ndarray, int], "Plan | SequencePlan"]
 
 
+@dataclass(frozen=True)
+class PlanningPolicy:
+    """How a planning policy of the closed loop plans (``aff.plan.closed_loop.Planning``): ``search``
+    over the one-step model ``model``; ``judge``, the network model, scores its first plan."""
+
+    model: OneStepModel
+    judge: OneStepModel
+    search: Search
+
+    def plan(self, goal: Goal, origin: np.ndarray, state: np.ndarray, depth: int) -> "Plan | SequencePlan | None":
+        try:
+            return self.search(self.model, goal, origin, state, depth)
+        except NoPlanFound:
+            return None
+
+    def score(self, goal: Goal, origin: np.ndarray, state: np.ndarray, actions: tuple[str, ...]) -> float:
+        return success_probability(self.judge, goal, origin, state, actions)
+
+
 def planner(model: str, threshold: float) -> Search:
     """How a policy plans with one-step model ``model`` (``plan.models``): the paper's model with
     [29]'s most probable branch sequence, pruned at ``threshold``; the others (``conditioned``,

@@ -28,7 +28,7 @@ from aff.plan.learned import LearnedModels, load_point
 from aff.plan.model import Memoized
 from aff.plan.report import closed_loop_summary, log_to_mlflow, markdown
 from aff.plan.scenes import PLAN_STREAM, episode_scenes
-from aff.plan.search import NoPlanFound, best_first, exhaustive, planner, success_probability
+from aff.plan.search import NoPlanFound, PlanningPolicy, best_first, exhaustive, planner, success_probability
 
 
 def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_states: int, seed: int) -> pd.DataFrame:
@@ -90,9 +90,9 @@ def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
     planners with every one-step model, then the random policy."""
     plan = cfg.plan
     actions = next(iter(models.values())).network_model.actions
-    # (policy, its one-step model, the network model that scores its first plan)
-    policies = [(policy_name(kind, name), getattr(m, f"{kind}_model"), m.network_model, planner(name, plan.threshold))
-                for name, m in models.items() for kind in PLANNERS] + [("random", None, None, None)]
+    policies = [(policy_name(kind, name), PlanningPolicy(getattr(m, f"{kind}_model"), m.network_model,
+                                                         planner(name, plan.threshold)))
+                for name, m in models.items() for kind in PLANNERS] + [("random", None)]
     rows = []
     scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, cfg.sim.objects)
     with PlanningWorld(cfg) as world, tqdm(total=len(scenes) * len(policies), desc="closed loop",
@@ -102,10 +102,10 @@ def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
             # the same scene, placement and noise for every policy
             with SharedScene(world.scene, *world.start(spec)) as scene:
                 start_pose = scene.object_pose()
-                for policy, model, judge, search in policies:
+                for policy, planning in policies:
                     scene.rewind()
-                    result = run_episode(scene, scene.perceive, goal, policy, model, judge, plan.depth, search,
-                                         plan.replan, actions, spec.action_rng())
+                    result = run_episode(scene, scene.perceive, goal, policy, plan.depth, plan.replan, actions,
+                                         planning, spec.action_rng())
                     rows.append(episode_row(goal, spec, policy, result, start_pose))
                     progress.update()
     return pd.DataFrame(rows)
