@@ -372,6 +372,15 @@ class Local(_OverBase):
         return proba, np.concatenate([children, states[:, None, None, :] + near.effects], axis=2)
 
 
+def _visible(states: np.ndarray, layout: "FeatureLayout", visible_min: float, lacking: str) -> np.ndarray:
+    """The states whose object is visible; none is an error naming what is ``lacking`` then."""
+    states = np.asarray(states, dtype=float)
+    states = states[layout.column(states, VISIBILITY_FEATURE) >= visible_min]
+    if not len(states):
+        raise ValueError(f"no visible object in the states: no {lacking} seen")
+    return states
+
+
 def seen_extent(init_states: np.ndarray, final_states: np.ndarray, layout: "FeatureLayout",
                 visible_min: float) -> dict[str, float]:
     """x_min, x_max, y_min, y_max of the perceived centres of every visible object in these
@@ -382,9 +391,7 @@ def seen_extent(init_states: np.ndarray, final_states: np.ndarray, layout: "Feat
     near side), so the table's own edge would predict falls a push too late.
     """
     states = np.concatenate([np.asarray(init_states, dtype=float), np.asarray(final_states, dtype=float)])
-    states = states[layout.column(states, VISIBILITY_FEATURE) >= visible_min]
-    if not len(states):
-        raise ValueError("no visible object in the states: no extent of the table seen")
+    states = _visible(states, layout, visible_min, "extent of the table")
     x, y = layout.centre(states, "x"), layout.centre(states, "y")
     return {"x_min": float(x.min()), "x_max": float(x.max()), "y_min": float(y.min()), "y_max": float(y.max())}
 
@@ -420,11 +427,7 @@ class InView(_OverBase):
 def rest_ceiling(init_states: np.ndarray, layout: "FeatureLayout", visible_min: float) -> float:
     """The highest z_min of any visible object in these start states: every start rests on the
     table, so an object seen higher than that is held up by the hand (``Released``)."""
-    states = np.asarray(init_states, dtype=float)
-    states = states[layout.column(states, VISIBILITY_FEATURE) >= visible_min]
-    if not len(states):
-        raise ValueError("no visible object in the start states: no rest height seen")
-    return float(layout.column(states, "z_min").max())
+    return float(layout.column(_visible(init_states, layout, visible_min, "rest height"), "z_min").max())
 
 
 @dataclass
