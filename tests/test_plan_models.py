@@ -1,6 +1,8 @@
 """The one-step models (paper, conditioned, local), the fixed policy and the oracle's summary, on
 hand-built numbers and a synthetic world whose answer is known."""
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -19,7 +21,7 @@ from aff.plan.model import (
 )
 from aff.plan.oracle import fixed_action
 from aff.plan.report import UpperBoundViolated, closed_loop_summary
-from aff.plan.search import best_first, most_likely_to_succeed
+from aff.plan.search import best_first, most_likely_to_succeed, success_probability
 from test_plan_core import ACTIONS, LAYOUT, categorize, closed_loop, shift, state
 
 WORKSPACE = {"x_min": -0.3, "x_max": 0.3, "y_min": -0.4, "y_max": 0.4}
@@ -327,24 +329,33 @@ def test_a_longer_sequence_does_not_win_by_the_rounding_of_its_sum():
     assert plan.actions == ("push_left",) and plan.probability == 1.0
 
 
+@dataclass
+class _Counting:
+    """A one-step model over ``base`` that records every state it is asked about in ``asked``;
+    given a start it is a new model, as ``Released`` and ``Local`` are."""
+
+    base: object
+    asked: list
+
+    @property
+    def actions(self):
+        return self.base.actions
+
+    def given(self, origin, start):
+        return _Counting(self.base, self.asked)
+
+    def branches(self, states):
+        self.asked.extend(s.tobytes() for s in states)
+        return self.base.branches(states)
+
+
 def test_memoized_answers_as_its_base_and_asks_it_once_per_state():
     from aff.plan.model import Memoized
 
     base = _network(np.stack([shift(dy=0.10), shift()]))
     asked = []
-
-    class Counting:
-        actions = base.actions
-
-        def given(self, origin, start):
-            return self
-
-        def branches(self, states):
-            asked.extend(s.tobytes() for s in states)
-            return base.branches(states)
-
+    memo = Memoized(_Counting(base, asked))
     a, b = state(y=0.0), state(y=0.2)
-    memo = Memoized(Counting())
     proba, children = memo.branches(np.stack([a, b, a]))
     again = memo.branches(np.stack([b, a]))
     expected = base.branches(np.stack([a, b, a]))
@@ -354,3 +365,21 @@ def test_memoized_answers_as_its_base_and_asks_it_once_per_state():
     s, left = state(), Goal("left", 0.15, LAYOUT)
     plans = [best_first(m, left, s, s, 3, 0.0) for m in (memo, base)]
     assert len({(p.actions, p.effects, p.probability, p.expanded) for p in plans}) == 1
+
+
+def test_memoized_keeps_one_start_for_a_search_and_its_score_then_starts_afresh():
+    from aff.plan.model import Memoized
+
+    base = _network(np.stack([shift(dy=0.10), shift()]))
+    asked = []
+    memo, left = Memoized(_Counting(base, asked)), Goal("left", 0.15, LAYOUT)
+    s, t = state(), state(x=0.05)
+    plan = most_likely_to_succeed(memo, left, s, s, 2)
+    searched = len(asked)
+    assert memo.given(s, s) is memo.given(s, s).given(s, s)  # the search's own memo, whoever asks
+    p = success_probability(memo, left, s, s, plan.actions)
+    assert len(asked) == searched  # the score's nodes are the search's: nothing asked again
+    assert p == success_probability(base, left, s, s, plan.actions) > 0.0
+    memo.given(s, t).branches(t[None, :])
+    memo.given(s, s).branches(s[None, :])
+    assert asked[searched:] == [t.tobytes(), s.tobytes()]  # another start, then the first again: new memos

@@ -30,6 +30,7 @@ from aff.plan.model import (
     DeterministicModel,
     InView,
     Local,
+    Memoized,
     NearestEffects,
     NetworkModel,
     OneStepModel,
@@ -125,8 +126,8 @@ class LearnedPoint:
         network_model = NetworkModel.from_network(self.network, self.object_k, self.categorize, effects, ACTIONS, keep)
         svm_model = DeterministicModel(self.svm_predict, effects, ACTIONS, self.categorize, keep)
         if model == "paper":
-            return LearnedModels(network=self.network, network_model=network_model, svm_model=svm_model,
-                                 layout=self.layout, features=df)
+            return LearnedModels(network=self.network, network_model=Memoized(network_model),
+                                 svm_model=Memoized(svm_model), layout=self.layout, features=df)
         # learning reads init and effect columns: final = init + effect (the vanished-effect
         # views change only the rows whose object vanished, which seen_extent leaves out)
         init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
@@ -139,7 +140,8 @@ class LearnedPoint:
             svm_model = Local(svm_model, near, None, particles)
         extent = seen_extent(init, final, self.layout, plan.visible_min)
         ceiling = rest_ceiling(init, self.layout, plan.visible_min)
-        network_model, svm_model = (InView(Released(m, self.layout, ceiling), self.layout, extent, plan.visible_min)
+        network_model, svm_model = (InView(Released(Memoized(m), self.layout, ceiling), self.layout, extent,
+                                           plan.visible_min)
                                     for m in (network_model, svm_model))
         return LearnedModels(network=self.network, network_model=network_model, svm_model=svm_model,
                              layout=self.layout, features=df)

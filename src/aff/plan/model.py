@@ -209,23 +209,27 @@ _QUERY_CHUNK = 256
 
 def nearest(d2: np.ndarray, k: int) -> np.ndarray:
     """(n, k) column indices of the k smallest entries of each row of ``d2``, in index order; of
-    entries equal to the k-th smallest, the lowest indices. (Which of them ``np.argpartition``
-    returns depends on the sorting code numpy picks for the CPU.)"""
+    entries equal to the k-th smallest, the lowest indices.
+
+    The k-th smallest value of a row (``np.partition``: a value, so the same whichever sorting
+    code numpy picks for the CPU) bounds its k nearest; a mask of the entries up to it is three
+    times as fast as ``np.argpartition``'s indices, which the closed loop spent a fifth of its
+    time in.
+    """
     n, m = d2.shape
     if k == m:
         return np.tile(np.arange(m), (n, 1))
-    part = np.argpartition(d2, k, axis=1)  # the (k+1)-th smallest in place k, none larger before it
-    near = np.sort(part[:, :k], axis=1)
-    rows = np.arange(n)
-    kth = np.take_along_axis(d2, near, axis=1).max(axis=1)
-    tied = np.flatnonzero(kth == d2[rows, part[:, k]])
-    if len(tied):  # the k-th value recurs beyond the k: of its entries, those of lowest index
-        sub = d2[tied]
-        kth = kth[tied, None]
-        below, at = sub < kth, sub == kth
+    kth = np.partition(d2, k - 1, axis=1)[:, k - 1:k]
+    within = d2 <= kth  # at least k per row, more where the k-th value recurs
+    flat = np.flatnonzero(within)
+    if len(flat) != n * k:  # ties at the k-th value: of its entries, those of lowest index
+        tied = np.flatnonzero(np.count_nonzero(within, axis=1) != k)
+        sub, at_kth = d2[tied], kth[tied]
+        below, at = sub < at_kth, sub == at_kth
         room = k - below.sum(axis=1, keepdims=True)
-        near[tied] = np.nonzero(below | (at & (np.cumsum(at, axis=1) <= room)))[1].reshape(len(tied), k)
-    return near
+        within[tied] = below | (at & (np.cumsum(at, axis=1) <= room))
+        flat = np.flatnonzero(within)
+    return (flat % m).reshape(n, k)
 
 
 class Neighbourhood(NamedTuple):
@@ -247,10 +251,10 @@ class NearestEffects:
     state of the action: the planner asks for a few thousand states per search, and a k-d tree
     does no better than a matrix product in 43 dimensions.
 
-    Of train starts at the same distance, the lower index counts (``nearest``):
-    ``np.argpartition`` breaks such ties one way with numpy's AVX2 sorting and another without,
-    and the synthetic world of ``tests/test_plan_models.py``, where half the queries meet a tie
-    at the k-th distance, planned differently on two machines.
+    Of train starts at the same distance, the lower index counts (``nearest``): ``np.argpartition``
+    broke such ties one way with numpy's AVX2 sorting and another without, and the synthetic
+    world of ``tests/test_plan_models.py``, where half the queries meet a tie at the k-th
+    distance, planned differently on two machines.
     """
 
     starts: tuple[np.ndarray, ...]  # per action: standardised train start states (n_a, F)
@@ -299,8 +303,9 @@ class NearestEffects:
         for a, (x, norms, effects, labels) in enumerate(zip(self.starts, self.norms, self.effects, self.labels)):
             for lo in range(0, n, _QUERY_CHUNK):  # a chunk's float32 distances: 8 MB for 7,500 starts
                 q = z[lo:lo + _QUERY_CHUNK]
-                d2 = q @ x.T  # |q|^2 - 2 q.x + |x|^2, in place: temporaries of this size cost as much as the product
-                d2 *= -2.0
+                # |q|^2 - 2 q.x + |x|^2, in place: temporaries of this size cost as much as the product
+                # (-2 q is exact, so the product is the one of q, doubled and negated, bit for bit)
+                d2 = (-2.0 * q) @ x.T
                 d2 += norms[None, :]
                 d2 += (q * q).sum(axis=1)[:, None]
                 near = nearest(d2, self.k)  # (chunk, k)
@@ -491,18 +496,31 @@ class Released(_OverBase):
 
 @dataclass
 class Memoized(_OverBase):
-    """``base`` remembering its answer for every state it was asked about.
+    """``base`` remembering its answer for every state it was asked about, within one search start.
 
-    The search statistics plan from one start state with several thresholds and exhaustively;
-    their trees share most nodes, and categorising a node is most of a search's cost.
+    A closed-loop planning step searches from a state and then scores the plan it found from
+    the same state (``aff.plan.search.PlanningPolicy``); the search statistics plan from one
+    start with several thresholds and exhaustively. Their trees share most nodes, and the
+    nearest-neighbour queries (or, for the paper's model, categorising a node) are most of a
+    search's cost. Under ``Released`` a lift's held branches are all expanded from the state
+    they were lifted from, asked once.
+
+    ``given(origin, start)`` returns the memo of the model given them, the same one while they
+    stay the same; other ones start a new memo, so the answers of one start are kept only
+    until the next.
     """
 
     base: OneStepModel
     _seen: dict = field(default_factory=dict)  # state bytes -> (p(e | state, a), next states)
+    _last: tuple | None = None  # ((origin, start) bytes, the memo given them)
 
     def given(self, origin: np.ndarray, start: np.ndarray) -> "Memoized":
-        base = self.base.given(origin, start)
-        return self if base is self.base else Memoized(base)
+        key = (np.asarray(origin, dtype=float).tobytes(), np.asarray(start, dtype=float).tobytes())
+        if self._last is None or self._last[0] != key:
+            memo = Memoized(self.base.given(origin, start))
+            memo._last = (key, memo)  # a search given what its model was given is the same search
+            self._last = (key, memo)
+        return self._last[1]
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states = np.asarray(states, dtype=float)

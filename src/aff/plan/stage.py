@@ -25,7 +25,6 @@ from aff.paths import ExperimentPaths
 from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, episode_row, policy_name, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import LearnedModels, load_point
-from aff.plan.model import Memoized
 from aff.plan.report import closed_loop_summary, log_to_mlflow, markdown
 from aff.plan.scenes import PLAN_STREAM, episode_scenes
 from aff.plan.search import NoPlanFound, PlanningPolicy, best_first, exhaustive, planner, success_probability
@@ -45,8 +44,9 @@ def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_st
     rows = []
     for start in tqdm(starts, desc="search statistics", file=sys.stderr):
         # every search from one start, for every goal, meets the same nodes: the first exhaustive
-        # search, in three batches (one per level), leaves the others only look-ups
-        net, svm = Memoized(models.network_model), Memoized(models.svm_model)
+        # search, in three batches (one per level), leaves the others only look-ups (the models
+        # are memoized per start, aff.plan.model.Memoized)
+        net, svm = models.network_model, models.svm_model
         for goal in goals:
             if start[vis] < goal.visible_min:
                 continue
