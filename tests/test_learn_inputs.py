@@ -195,7 +195,7 @@ def test_effect_categories_and_planning_read_the_views(ablated):
     learned = pd.read_parquet(exp.point(4, 3).categories)["object_category"].to_numpy()
     assert (object_categorizer(exp, 4, 3, "pca", "shape")(states) == learned).all()
     models = load_point(exp, 4, 3, "pca", cfg.inputs).one_step()
-    assert (models.network_model.categorize(states) == learned).all()
+    assert (models.network_model.base.categorize(states) == learned).all()  # the paper's model, memoized
     gone_category = effects[gone][0]
     proba, children = models.svm_model.branches(states[:3])
     assert proba.shape == (3, 4, effects.max() + 1) and children.shape == (3, 4, effects.max() + 1, states.shape[1])
