@@ -212,9 +212,9 @@ def nearest(d2: np.ndarray, k: int) -> np.ndarray:
     entries equal to the k-th smallest, the lowest indices.
 
     The k-th smallest value of a row (``np.partition``: a value, so the same whichever sorting
-    code numpy picks for the CPU) bounds its k nearest; a mask of the entries up to it is three
-    times as fast as ``np.argpartition``'s indices, which the closed loop spent a fifth of its
-    time in.
+    code numpy picks for the CPU) bounds its k nearest, and a mask of the entries up to it gives
+    them: 1.5 to 2.5 times as fast as taking ``np.argpartition``'s indices, which the closed loop
+    spent a fifth of its time in (README, "Each search memoized").
     """
     n, m = d2.shape
     if k == m:
@@ -512,15 +512,17 @@ class Memoized(_OverBase):
 
     base: OneStepModel
     _seen: dict = field(default_factory=dict)  # state bytes -> (p(e | state, a), next states)
-    _last: tuple | None = None  # ((origin, start) bytes, the memo given them)
+    _start: tuple | None = None  # the (origin, start) bytes this memo's base was given
+    _last: "Memoized | None" = None  # the memo of the (origin, start) last asked for
 
     def given(self, origin: np.ndarray, start: np.ndarray) -> "Memoized":
         key = (np.asarray(origin, dtype=float).tobytes(), np.asarray(start, dtype=float).tobytes())
-        if self._last is None or self._last[0] != key:
-            memo = Memoized(self.base.given(origin, start))
-            memo._last = (key, memo)  # a search given what its model was given is the same search
-            self._last = (key, memo)
-        return self._last[1]
+        if key == self._start:  # a search given what its model was given is the same search
+            return self
+        if self._last is None or self._last._start != key:
+            # no reference back: the last start's memo is freed as soon as it is replaced
+            self._last = Memoized(self.base.given(origin, start), _start=key)
+        return self._last
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states = np.asarray(states, dtype=float)
