@@ -105,7 +105,7 @@ MEM_MB = {  # measured peak (MB) in brackets, paper scale, 2026-12-13
     "evaluate_point": 430,     # 366
     "summarize": 290,          # 248
     "oracle": 300,             # 259
-    "plan": 1000,              # 862  (plan.models paper and particles, each search memoized, 2026-12-22)
+    "plan": 840,               # 732  (plan.models paper and particles, 2026-12-21; 692 with each search memoized, 2026-12-22)
     "factor_nodes": 420,       # 363
     "learn_structure": 670,    # 583
     "compare_structures": 270,  # 234
