@@ -6,7 +6,17 @@ import numpy as np
 import pytest
 
 from aff.plan.goals import Goal
-from aff.plan.model import InView, Local, NearestEffects, NetworkModel, conditioned_effects, nearest, seen_extent
+from aff.plan.model import (
+    BoostedProba,
+    InView,
+    Local,
+    Memoized,
+    NearestEffects,
+    NetworkModel,
+    conditioned_effects,
+    nearest,
+    seen_extent,
+)
 from test_plan_core import ACTIONS, LAYOUT, closed_loop, shift, state
 
 
@@ -131,16 +141,23 @@ class HandleWorld:
         return (LAYOUT.centre(self.state, "x"), LAYOUT.centre(self.state, "y"), 0.0, 0.0, 0.0, 0.0, 1.0)
 
 
-def _box(rng, handles=(-1.0, 1.0)):
+# the shape features that no world here reads (all but the kind and the handle)
+SILENT = [i for i, n in enumerate(LAYOUT.names) if n.startswith(("polar_", "azimuth_")) and n not in ("polar_00", "polar_01")]
+
+
+def _box(rng, handles=(-1.0, 1.0), noise=0.0):
+    """A box with one of ``handles``; ``noise``: the spread of the silent shape features, which
+    no action changes and no outcome depends on."""
     s = state(x=float(rng.uniform(-0.2, 0.2)), y=float(rng.uniform(-0.2, 0.2)), kind=1.0)
     s[HANDLE] = float(rng.choice(handles))
+    s[SILENT] = noise * rng.standard_normal(len(SILENT))
     return s
 
 
-def _handle_models(world=HandleWorld, handles=(-1.0, 1.0)):
+def _handle_models(world=HandleWorld, handles=(-1.0, 1.0), noise=0.0):
     rng = np.random.default_rng(0)
     rows = [(ACTIONS.index(a), *world(start).effect(a), start)
-            for start in [_box(rng, handles) for _ in range(400)] for a in ACTIONS]
+            for start in [_box(rng, handles, noise) for _ in range(400)] for a in ACTIONS]
     actions, labels = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
     effects, starts = np.stack([r[2] for r in rows]), np.stack([r[3] for r in rows])
     objects = np.zeros(len(rows), dtype=int)  # one object category: the network cannot tell the handles apart
@@ -152,9 +169,13 @@ def _handle_models(world=HandleWorld, handles=(-1.0, 1.0)):
                            ACTIONS, keep_category=True)
     extent = seen_extent(starts, starts + effects, LAYOUT, visible_min=0.5)
     near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 5, k=15)
+    trees = BoostedProba.fit(starts, labels, actions, (ACTIONS.index("lift"),), 5, rounds=20)
     return {"conditioned": InView(network, LAYOUT, extent, 0.5),
             "local": InView(Local(network, near, prior_weight=5.0), LAYOUT, extent, 0.5),
-            "particles": InView(Local(network, near, prior_weight=5.0, particles=5), LAYOUT, extent, 0.5)}
+            "particles": InView(Local(network, near, prior_weight=5.0, particles=5), LAYOUT, extent, 0.5),
+            # memoized as in the plan job: the trees' predictions cost a millisecond a call
+            "boosted": InView(Memoized(Local(network, near, prior_weight=5.0, particles=5, boosted=trees)), LAYOUT,
+                              extent, 0.5)}
 
 
 GOALS = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
@@ -204,3 +225,58 @@ def test_particles_turn_the_handle_either_way_before_lifting_where_the_mean_turn
     # the mean of the neighbours' pushes leaves some facing handles facing, so the lift is not planned after them
     assert success["local", "lifted"] < 1.0
     assert all(a == ("push_left",) for a, f in zip(first["particles", "lifted"], facing) if f)
+
+
+class SpoilingHandleWorld(HandleWorld):
+    """HandleWorld, but a lift that fails knocks the box on its side (polar_01 = -2), from where
+    no push turns the handle away and no lift holds: the first choice decides, as for the pitchers
+    of the closed loop (README, "Is the pitchers' push luck?")."""
+
+    def effect(self, action):
+        category, e = super().effect(action)
+        if action == "lift" and category == 4:
+            e[HANDLE] = -2.0 - self.state[HANDLE]
+        elif action == "push_left" and self.state[HANDLE] < -1.5:
+            e[HANDLE] = 0.0
+        return category, e
+
+
+def test_boosted_trees_find_the_handle_among_silent_features_where_the_neighbours_cannot():
+    # 34 silent shape features: two boxes differ more in them than in the handle
+    # (+-1), so the nearest neighbours hold both handles alike and a lift looks as good from either
+    rng = np.random.default_rng(1)
+    starts = [_box(rng, noise=1.0) for _ in range(30)]
+    models = _handle_models(SpoilingHandleWorld, noise=1.0)
+    success, first = closed_loop({k: models[k] for k in ("particles", "boosted")}, SpoilingHandleWorld, starts,
+                                 GOALS)
+    for goal in GOALS:
+        assert success["boosted", goal.kind] >= success["particles", goal.kind], (goal.kind, success)
+    facing = [s[HANDLE] < 0 for s in starts]
+    assert success["boosted", "lifted"] == 1.0
+    # the particles model lifts first where the handle faces the hand, for some of them
+    assert success["particles", "lifted"] < 1.0
+    # it never lifts a box whose handle faces the hand before turning it
+    assert all(a != ("lift",) for a, f in zip(first["boosted", "lifted"], facing) if f)
+    assert any(a == ("lift",) for a, f in zip(first["particles", "lifted"], facing) if f)
+
+
+def test_boosted_counts_replace_only_their_actions_counts_and_keep_unseen_categories_at_zero():
+    # action 0 ends in category 0 below x = 0 and in 2 above; category 1 never; action 1 is not boosted
+    starts = np.array([[x] for x in np.linspace(-1.0, 1.0, 40)] * 2)
+    actions = np.repeat([0, 1], 40)
+    labels = np.where(starts[:, 0] < 0, 0, 2)
+    trees = BoostedProba.fit(starts, labels, actions, (0,), n_effects=3)
+    counts = np.arange(2 * 2 * 3, dtype=float).reshape(2, 2, 3)
+    out = trees.counts(np.array([[-0.5], [0.5]]), counts, k=10)
+    assert out[:, 1].tolist() == counts[:, 1].tolist()  # not boosted: the neighbours' counts
+    assert out[:, 0].sum(axis=1) == pytest.approx([10.0, 10.0])  # k, shared by the trees' probabilities
+    assert out[:, 0, 1].tolist() == [0.0, 0.0]  # a category the action never ended in
+    assert out[0, 0, 0] > 9.0 and out[1, 0, 2] > 9.0
+    assert counts[0, 0].tolist() == [0.0, 1.0, 2.0]  # the caller's counts are left as they were
+    with pytest.raises(ValueError, match="gradient-boosted trees need at least two"):
+        BoostedProba.fit(starts, np.zeros(80, dtype=int), actions, (0,), n_effects=3)
+    network = NetworkModel(np.full((1, 2, 3), 1 / 3), lambda s: np.zeros(len(s), dtype=int), np.zeros((3, 1)),
+                           ("a", "b"))
+    near = NearestEffects.fit(starts, np.zeros_like(starts), labels, actions, 2, 3, k=5)
+    with pytest.raises(ValueError, match="without a prior_weight"):
+        Local(network, near, prior_weight=None, boosted=trees)

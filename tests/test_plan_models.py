@@ -9,8 +9,10 @@ import pytest
 
 from aff.plan.goals import Goal
 from aff.plan.model import (
+    BoostedProba,
     InView,
     Local,
+    Memoized,
     NearestEffects,
     NetworkModel,
     Released,
@@ -210,16 +212,21 @@ def _models():
                                       ACTIONS, keep_category=True), LAYOUT, extent, visible_min=0.5)
     near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 6, k=20)
     local = InView(Local(conditioned.base, near, prior_weight=10.0), LAYOUT, extent, visible_min=0.5)
-    return {"paper": paper, "conditioned": conditioned, "local": local}
+    trees = BoostedProba.fit(starts, labels, actions, (ACTIONS.index("lift"),), 6, rounds=20)
+    # memoized as in the plan job: the trees' predictions cost a millisecond a call
+    boosted = InView(Memoized(Local(conditioned.base, near, prior_weight=10.0, particles=5, boosted=trees)), LAYOUT,
+                     extent, visible_min=0.5)
+    return {"paper": paper, "conditioned": conditioned, "local": local, "boosted": boosted}
 
 
-def test_the_conditioned_and_local_models_are_never_worse_than_the_papers_in_a_known_world():
+def test_the_conditioned_local_and_boosted_models_are_never_worse_than_the_papers_in_a_known_world():
     goals = [Goal("left", 0.15, LAYOUT), Goal("right", 0.15, LAYOUT), Goal("farther", 0.15, LAYOUT),
              Goal("lifted", 0.05, LAYOUT), Goal("gone", 0.0, LAYOUT)]
     success, _ = closed_loop(_models(), World, _starts(np.random.default_rng(1), 40), goals)
     for goal in goals:
         assert success["conditioned", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
         assert success["local", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
+        assert success["boosted", goal.kind] >= success["paper", goal.kind], (goal.kind, success)
     # where the paper's mean effect misleads: a box needs three pushes to fall off, and
     # only the conditioned model knows a box's push is 10 cm and where the table ends
     assert success["conditioned", "gone"] > success["paper", "gone"] + 0.1, success
@@ -350,8 +357,6 @@ class _Counting:
 
 
 def test_memoized_answers_as_its_base_and_asks_it_once_per_state():
-    from aff.plan.model import Memoized
-
     base = _network(np.stack([shift(dy=0.10), shift()]))
     asked = []
     memo = Memoized(_Counting(base, asked))
@@ -368,8 +373,6 @@ def test_memoized_answers_as_its_base_and_asks_it_once_per_state():
 
 
 def test_memoized_keeps_one_start_for_a_search_and_its_score_then_starts_afresh():
-    from aff.plan.model import Memoized
-
     base = _network(np.stack([shift(dy=0.10), shift()]))
     asked = []
     memo, left = Memoized(_Counting(base, asked)), Goal("left", 0.15, LAYOUT)

@@ -55,7 +55,7 @@ ObjectType = Literal[OBJECT_TYPES]  # type: ignore[valid-type]
 Action = Literal[ACTIONS]  # type: ignore[valid-type]
 GoalKind = Literal["left", "right", "farther", "lifted", "gone"]
 GOAL_KINDS: tuple[str, ...] = get_args(GoalKind)
-PlanModel = Literal["paper", "conditioned", "local", "particles"]
+PlanModel = Literal["paper", "conditioned", "local", "particles", "boosted"]
 PLAN_MODELS: tuple[str, ...] = get_args(PlanModel)
 
 
@@ -465,7 +465,7 @@ class Plan(Section):
     """closed-loop episodes per goal and policy, each on a fresh random scene"""
     replan: bool = True
     """re-plan from the perceived state after every executed action (else run the plan open-loop)"""
-    models: distinct_list(PlanModel) = ["paper", "particles"]
+    models: distinct_list(PlanModel) = ["paper", "boosted"]
     """one-step models the network and SVM policies plan with, side by side (aff.plan.model).
     paper: as in [29], a branch adds its effect category's mean effect, and the search follows
     the most probable branch sequence, pruned at `threshold`; conditioned: the mean effect of
@@ -477,9 +477,12 @@ class Plan(Section):
     interactions of the action nearest the state (the network's p(e | o, a) as a prior worth
     `prior_weight` of them); particles: the local model, with each effect category's branch
     split into the `particles` nearest of those neighbours, each a branch to where its own
-    effect takes the state. The first model also gives the search statistics. By default the
-    paper's model and particles, the best measured on the selection scenes (README, "Closed
-    loop"); conditioned, and local, which particles extends, on request."""
+    effect takes the state; boosted: the particles model, with p(e | state, a) of the
+    `boosted_actions` from gradient-boosted trees over the start state in place of the
+    neighbours' counts (the network's prior as before). The first model also gives the search
+    statistics. By default the paper's model and boosted, measured against particles on the
+    selection scenes and the closed loop's (README, "Closed loop"); conditioned, local and
+    particles, which boosted extends, on request."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
     """conditioned, local and particles: an (object category, action, effect category) needs this many train
     interactions for a mean effect of its own, else (action, effect category)'s is used"""
@@ -488,13 +491,17 @@ class Plan(Section):
     (standardised features); a branch's next state adds the mean effect of those of them that
     ended in its effect category, and its probability counts them (prior_weight)"""
     prior_weight: Annotated[float, Field(ge=0)] = 10.0
-    """local and particles: the network's p(e | o, a) counts as this many neighbours: p(e | state, a) =
+    """local, particles and boosted: the network's p(e | o, a) counts as this many neighbours: p(e | state, a) =
     (prior_weight p(e | o, a) + neighbours with e) / (prior_weight + neighbours)"""
     particles: Annotated[int, Field(ge=1)] = 5
     """particles: this many of the nearest `neighbours` (at most all of them) are branches of
     their own, each with the next state its own effect gives and an equal share of its effect
     category's probability (a category none of them ended in keeps its local branch), so that a
     second action is judged from where single pushes took similar objects, not from their mean"""
+    boosted_actions: distinct_list(Action) = ["lift"]
+    """boosted: the actions whose p(e | state, a) comes from gradient-boosted trees (one per action,
+    fitted on the train split when the plan job starts); the lift, whose outcome turns on how an
+    object is turned, where the neighbours' counts do well for the pushes (README, "Closed loop")"""
 
 
 class Tracking(Section):

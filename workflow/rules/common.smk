@@ -105,7 +105,7 @@ MEM_MB = {  # measured peak (MB) in brackets, paper scale, 2026-12-13
     "evaluate_point": 430,     # 366
     "summarize": 290,          # 248
     "oracle": 300,             # 259
-    "plan": 840,               # 732  (plan.models paper and particles, 2026-12-21; 692 with each search memoized, 2026-12-22)
+    "plan": 840,               # 730  (plan.models paper and boosted, 2026-12-22; 692 for paper and particles, each search memoized)
     "factor_nodes": 420,       # 363
     "learn_structure": 670,    # 583
     "compare_structures": 270,  # 234
@@ -130,7 +130,7 @@ LONGEST_S = {  # paper scale: the longest job of each rule in the fresh-clone ru
     "evaluate_point": 24,
     "summarize": 6,
     "oracle": 113,
-    "plan": 151,               # plan.models paper and particles, 2026-12-21 beside another job (a slower machine)
+    "plan": 179,               # plan.models paper and boosted, 2026-12-22, alone
     "factor_nodes": 5,
     "learn_structure": 11,
     "compare_structures": 3,

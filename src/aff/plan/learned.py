@@ -27,6 +27,7 @@ from aff.learn.svm import load_baseline
 from aff.paths import ExperimentPaths
 from aff.plan.goals import FeatureLayout
 from aff.plan.model import (
+    BoostedProba,
     DeterministicModel,
     InView,
     Local,
@@ -100,7 +101,9 @@ class LearnedPoint:
         The models beyond the paper's read the ``plan`` config section: ``conditioned`` its
         ``min_branch_count`` and ``visible_min`` (``aff.plan.model.InView``, over the train split's
         ``seen_extent``; a held object released first, ``aff.plan.model.Released``), ``local`` these and ``neighbours`` and ``prior_weight``
-        (``aff.plan.model.Local``), ``particles`` all of these and ``particles``."""
+        (``aff.plan.model.Local``), ``particles`` all of these and ``particles``, ``boosted`` all of
+        these and ``boosted_actions`` (``aff.plan.model.BoostedProba``, for the network: the SVM
+        plans with its own single category, as under ``particles``)."""
         if model not in PLAN_MODELS:
             raise ValueError(f"plan model {model!r} unknown; expected one of {list(PLAN_MODELS)}")
         if model != "paper" and plan is None:
@@ -132,11 +135,14 @@ class LearnedPoint:
         # views change only the rows whose object vanished, which seen_extent leaves out)
         init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
         final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
-        if model in ("local", "particles"):
+        if model in ("local", "particles", "boosted"):
             near = NearestEffects.fit(init, train_effects, train_labels, train_actions, len(ACTIONS), n_effects,
                                       plan.neighbours)
-            particles = plan.particles if model == "particles" else 0
-            network_model = Local(network_model, near, plan.prior_weight, particles)
+            particles = plan.particles if model in ("particles", "boosted") else 0
+            boosted = (BoostedProba.fit(init, train_labels, train_actions,
+                                        tuple(ACTIONS.index(a) for a in plan.boosted_actions), n_effects)
+                       if model == "boosted" else None)
+            network_model = Local(network_model, near, plan.prior_weight, particles, boosted)
             svm_model = Local(svm_model, near, None, particles)
         extent = seen_extent(init, final, self.layout, plan.visible_min)
         ceiling = rest_ceiling(init, self.layout, plan.visible_min)

@@ -28,6 +28,10 @@ The predicted next state (``plan.model``):
 - ``particles``: the local model, with the nearest neighbours' own effects as branches beside
   the categories' means (``Local.particles``): the next action is judged from where each of
   them went.
+- ``boosted``: the particles model, with p(e | state, a) of some actions (``plan.boosted_actions``)
+  from gradient-boosted trees over the start state in place of the neighbours' counts
+  (``BoostedProba``): whether a lift holds turns on a few shape features that the neighbours,
+  near in all 43 at once, do not weigh above the rest.
 
 With ``paper`` the predicted state is categorised again before the next step, as in [29].
 A search asks the model for the one that applies from its start state (``given``).
@@ -321,6 +325,49 @@ class NearestEffects:
         return Neighbourhood(counts, means, nearest_effects, nearest_labels)
 
 
+@dataclass
+class BoostedProba:
+    """p(e | state, a) of some actions from gradient-boosted trees over the start state
+    (scikit-learn's ``HistGradientBoostingClassifier``, one per action, on the train split's raw
+    start features), in place of the neighbours' counts of ``Local``: the trees pick the few
+    features that decide an outcome, where the neighbours weigh all 43 alike. On the paper run's
+    test-split lifts, under the network's prior, log-loss 0.35 against the neighbours' 0.48
+    (``benchmarks/heldout_effect_proba.py``; README, "Gradient-boosted trees for the lift").
+    """
+
+    trees: Mapping[int, object]  # action index -> fitted classifier
+    n_effects: int
+
+    @classmethod
+    def fit(cls, starts: np.ndarray, labels: np.ndarray, actions: np.ndarray, boosted: tuple[int, ...],
+            n_effects: int, rounds: int = 200) -> "BoostedProba":
+        """One classifier per action of ``boosted`` over its rows; ``rounds`` boosting iterations
+        (200, as measured; the synthetic worlds of the tests need fewer)."""
+        from sklearn.ensemble import HistGradientBoostingClassifier
+
+        starts, labels, actions = np.asarray(starts, dtype=float), np.asarray(labels, dtype=int), np.asarray(actions)
+        trees = {}
+        for a in boosted:
+            rows = actions == a
+            if len(np.unique(labels[rows])) < 2:
+                raise ValueError(f"action {a}: its train interactions end in {len(np.unique(labels[rows]))} effect "
+                                 "category; gradient-boosted trees need at least two")
+            # without early stopping nothing is drawn at random (its held-out split would be, and
+            # would switch itself on at 10,000 rows)
+            trees[a] = HistGradientBoostingClassifier(max_iter=rounds, early_stopping=False, random_state=0).fit(
+                starts[rows], labels[rows])
+        return cls(trees, n_effects)
+
+    def counts(self, states: np.ndarray, counts: np.ndarray, k: int) -> np.ndarray:
+        """``counts`` (n, A, E) of the k neighbours, with the boosted actions' replaced by k p_trees(e | state, a)."""
+        counts = counts.copy()
+        for a, trees in self.trees.items():
+            p = np.zeros((len(states), self.n_effects))
+            p[:, trees.classes_] = trees.predict_proba(states)
+            counts[:, a] = k * p
+        return counts
+
+
 class _OverBase:
     """A model over another, ``base`` (a dataclass field): its actions, and for a search from a
     start state, itself over the base's model for that start."""
@@ -354,12 +401,21 @@ class Local(_OverBase):
     if none of the m ended in it. The mean effect of a category can land where none of its
     neighbours went: a push that turns half the objects one way and half the other is
     predicted to turn none, and a lift judged from there fails where it holds after each of them.
+
+    ``boosted`` (model ``boosted``, with a ``prior_weight``): p(e | state, a) of its actions counts
+    k p_trees(e | state, a) in place of the neighbours with e; the next states stay the neighbours'.
     """
 
     base: OneStepModel
     neighbours: NearestEffects
     prior_weight: float | None
     particles: int = 0
+    boosted: BoostedProba | None = None
+
+    def __post_init__(self) -> None:
+        if self.boosted is not None and self.prior_weight is None:
+            raise ValueError("boosted probabilities replace the neighbours' counts under the network's prior; "
+                             "without a prior_weight (the SVM's single category) they would count for nothing")
 
     def branches(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states = np.asarray(states, dtype=float)
@@ -367,8 +423,9 @@ class Local(_OverBase):
         near = self.neighbours(states, self.particles)
         children = np.where(near.counts[..., None] > 0, states[:, None, None, :] + near.means, children)
         if self.prior_weight is not None:
-            w = self.prior_weight
-            proba = (w * proba + near.counts) / (w + self.neighbours.k)
+            k = self.neighbours.k
+            counts = near.counts if self.boosted is None else self.boosted.counts(states, near.counts, k)
+            proba = (self.prior_weight * proba + counts) / (self.prior_weight + k)
         if not self.particles:
             return proba, children
         in_category = (near.labels[..., None] == np.arange(proba.shape[2])).sum(axis=2)  # (n, A, E) of the m

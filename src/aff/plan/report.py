@@ -101,7 +101,11 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         f"worth {plan.prior_weight:g} of them (the SVM keeps its own single category);",
         f"- `particles`: the local model, and each of the {plan.particles} nearest of those neighbours is a branch "
         "of its own, to where its own effect takes the state, with an equal share of its effect category's "
-        "probability.",
+        "probability;",
+        "- `boosted`: the particles model, but p(e | state, a) of "
+        f"{', '.join(f'`{a}`' for a in plan.boosted_actions)} counts gradient-boosted trees' probabilities over the "
+        "start state in place of the neighbours (the network's prior as before; the SVM plans as under "
+        "`particles`).",
         "",
         f"### Search on test-split start states (predicted, no simulation; model `{plan.models[0]}`)",
         "",

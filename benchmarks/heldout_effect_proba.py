@@ -1,0 +1,71 @@
+"""How well each source of the planner's p(e | state, a) predicts what happened on the test split.
+
+    python benchmarks/heldout_effect_proba.py experiment=paper [plan.neighbours=30 ...]
+
+For every test-split interaction of each action, the effect category it ended in against
+p(e | state, a) from its start state, as the ``particles`` and ``boosted`` one-step models
+compute it (``aff.plan.model.Local``), both under the network's p(e | o, a) as a prior of
+``plan.prior_weight``:
+
+- ``neighbours``: the counts of the ``plan.neighbours`` train interactions nearest the state;
+- ``trees``: gradient-boosted trees over the start state (``aff.plan.model.BoostedProba``),
+  one per action, fitted on the train split.
+
+Prints log-loss and accuracy per action: the measurement behind ``plan.boosted_actions``
+(README, "Gradient-boosted trees for the lift"). Needs the plan point's learning outputs.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pandas as pd
+from sklearn.metrics import log_loss
+
+from aff import variants
+from aff.config import compose, validate
+from aff.data.shards import ACTIONS
+from aff.learn.inputs import action_index, train_mask
+from aff.paths import ExperimentPaths
+from aff.plan.learned import load_point
+from aff.plan.model import BoostedProba, Local
+
+
+def _local(model) -> Local:
+    while not isinstance(model, Local):
+        model = model.base
+    return model
+
+
+def main(argv: list[str]) -> None:
+    experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
+    overrides = [a for a in argv if not a.startswith("experiment=")]
+    cfg = validate(compose(experiment, overrides))
+    plan = cfg.plan
+    exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
+    point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    local = _local(point.one_step("particles", plan).network_model)
+    df, labels = point.features, point.effect_labels
+    starts = df[[f"init_{n}" for n in point.layout.names]].to_numpy(dtype=np.float64)
+    actions = action_index(df)
+    train, test = train_mask(df), (df["split"] == "test").to_numpy()
+    n_effects = point.network.cardinality["effect"]
+    trees = BoostedProba.fit(starts[train], labels[train], actions[train], tuple(range(len(ACTIONS))), n_effects)
+    k, w = local.neighbours.k, local.prior_weight
+    rows = []
+    for a, action in enumerate(ACTIONS):
+        these = test & (actions == a)
+        x, y = starts[these], labels[these]
+        prior, _ = local.base.branches(x)  # the network's p(e | o, a), the model below the neighbours
+        near = local.neighbours(x).counts
+        for source, counts in (("neighbours", near), ("trees", trees.counts(x, near, k))):
+            p = (w * prior[:, a] + counts[:, a]) / (w + k)
+            rows.append(dict(action=action, source=source, rows=len(y),
+                             log_loss=log_loss(y, np.clip(p, 1e-12, 1.0), labels=range(n_effects)),
+                             accuracy=float((p.argmax(axis=1) == y).mean())))
+    print(pd.DataFrame(rows).to_string(index=False, float_format="%.4f"))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
