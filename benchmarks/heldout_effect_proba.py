@@ -51,7 +51,7 @@ def main(argv: list[str]) -> None:
     actions = action_index(df)
     train, test = train_mask(df), (df["split"] == "test").to_numpy()
     n_effects = point.network.cardinality["effect"]
-    trees = BoostedProba.fit(starts[train], labels[train], actions[train], tuple(range(len(ACTIONS))), n_effects)
+    trees = BoostedProba.fit(starts[train], labels[train], actions[train], dict(enumerate(ACTIONS)), n_effects)
     k, w = local.neighbours.k, local.prior_weight
     rows = []
     for a, action in enumerate(ACTIONS):

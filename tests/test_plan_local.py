@@ -169,7 +169,7 @@ def _handle_models(world=HandleWorld, handles=(-1.0, 1.0), noise=0.0):
                            ACTIONS, keep_category=True)
     extent = seen_extent(starts, starts + effects, LAYOUT, visible_min=0.5)
     near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 5, k=15)
-    trees = BoostedProba.fit(starts, labels, actions, (ACTIONS.index("lift"),), 5, rounds=20)
+    trees = BoostedProba.fit(starts, labels, actions, {ACTIONS.index("lift"): "lift"}, 5, rounds=20)
     return {"conditioned": InView(network, LAYOUT, extent, 0.5),
             "local": InView(Local(network, near, prior_weight=5.0), LAYOUT, extent, 0.5),
             "particles": InView(Local(network, near, prior_weight=5.0, particles=5), LAYOUT, extent, 0.5),
@@ -265,7 +265,7 @@ def test_boosted_counts_replace_only_their_actions_counts_and_keep_unseen_catego
     starts = np.array([[x] for x in np.linspace(-1.0, 1.0, 40)] * 2)
     actions = np.repeat([0, 1], 40)
     labels = np.where(starts[:, 0] < 0, 0, 2)
-    trees = BoostedProba.fit(starts, labels, actions, (0,), n_effects=3)
+    trees = BoostedProba.fit(starts, labels, actions, {0: "a"}, n_effects=3)
     counts = np.arange(2 * 2 * 3, dtype=float).reshape(2, 2, 3)
     out = trees.counts(np.array([[-0.5], [0.5]]), counts, k=10)
     assert out[:, 1].tolist() == counts[:, 1].tolist()  # not boosted: the neighbours' counts
@@ -273,8 +273,8 @@ def test_boosted_counts_replace_only_their_actions_counts_and_keep_unseen_catego
     assert out[:, 0, 1].tolist() == [0.0, 0.0]  # a category the action never ended in
     assert out[0, 0, 0] > 9.0 and out[1, 0, 2] > 9.0
     assert counts[0, 0].tolist() == [0.0, 1.0, 2.0]  # the caller's counts are left as they were
-    with pytest.raises(ValueError, match="gradient-boosted trees need at least two"):
-        BoostedProba.fit(starts, np.zeros(80, dtype=int), actions, (0,), n_effects=3)
+    with pytest.raises(ValueError, match="boosted_actions: the train interactions of 'a' end in 1 effect category"):
+        BoostedProba.fit(starts, np.zeros(80, dtype=int), actions, {0: "a"}, n_effects=3)
     network = NetworkModel(np.full((1, 2, 3), 1 / 3), lambda s: np.zeros(len(s), dtype=int), np.zeros((3, 1)),
                            ("a", "b"))
     near = NearestEffects.fit(starts, np.zeros_like(starts), labels, actions, 2, 3, k=5)

@@ -212,7 +212,7 @@ def _models():
                                       ACTIONS, keep_category=True), LAYOUT, extent, visible_min=0.5)
     near = NearestEffects.fit(starts, effects, labels, actions, len(ACTIONS), 6, k=20)
     local = InView(Local(conditioned.base, near, prior_weight=10.0), LAYOUT, extent, visible_min=0.5)
-    trees = BoostedProba.fit(starts, labels, actions, (ACTIONS.index("lift"),), 6, rounds=20)
+    trees = BoostedProba.fit(starts, labels, actions, {ACTIONS.index("lift"): "lift"}, 6, rounds=20)
     # memoized as in the plan job: the trees' predictions cost a millisecond a call
     boosted = InView(Memoized(Local(conditioned.base, near, prior_weight=10.0, particles=5, boosted=trees)), LAYOUT,
                      extent, visible_min=0.5)

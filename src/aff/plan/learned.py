@@ -140,7 +140,7 @@ class LearnedPoint:
                                       plan.neighbours)
             particles = plan.particles if model in ("particles", "boosted") else 0
             boosted = (BoostedProba.fit(init, train_labels, train_actions,
-                                        tuple(ACTIONS.index(a) for a in plan.boosted_actions), n_effects)
+                                        {ACTIONS.index(a): a for a in plan.boosted_actions}, n_effects)
                        if model == "boosted" else None)
             network_model = Local(network_model, near, plan.prior_weight, particles, boosted)
             svm_model = Local(svm_model, near, None, particles)

@@ -339,19 +339,20 @@ class BoostedProba:
     n_effects: int
 
     @classmethod
-    def fit(cls, starts: np.ndarray, labels: np.ndarray, actions: np.ndarray, boosted: tuple[int, ...],
+    def fit(cls, starts: np.ndarray, labels: np.ndarray, actions: np.ndarray, boosted: Mapping[int, str],
             n_effects: int, rounds: int = 200) -> "BoostedProba":
-        """One classifier per action of ``boosted`` over its rows; ``rounds`` boosting iterations
-        (200, as measured; the synthetic worlds of the tests need fewer)."""
+        """One classifier per action of ``boosted`` (action index -> name) over its rows; ``rounds``
+        boosting iterations (200, as measured; the synthetic worlds of the tests need fewer)."""
         from sklearn.ensemble import HistGradientBoostingClassifier
 
         starts, labels, actions = np.asarray(starts, dtype=float), np.asarray(labels, dtype=int), np.asarray(actions)
         trees = {}
-        for a in boosted:
+        for a, name in boosted.items():
             rows = actions == a
             if len(np.unique(labels[rows])) < 2:
-                raise ValueError(f"action {a}: its train interactions end in {len(np.unique(labels[rows]))} effect "
-                                 "category; gradient-boosted trees need at least two")
+                raise ValueError(f"plan.boosted_actions: the train interactions of {name!r} end in "
+                                 f"{len(np.unique(labels[rows]))} effect category; gradient-boosted trees need at "
+                                 "least two (leave the action out, or plan with another model)")
             # without early stopping nothing is drawn at random (its held-out split would be, and
             # would switch itself on at 10,000 rows)
             trees[a] = HistGradientBoostingClassifier(max_iter=rounds, early_stopping=False, random_state=0).fit(
