@@ -273,8 +273,11 @@ def test_boosted_counts_replace_only_their_actions_counts_and_keep_unseen_catego
     assert out[:, 0, 1].tolist() == [0.0, 0.0]  # a category the action never ended in
     assert out[0, 0, 0] > 9.0 and out[1, 0, 2] > 9.0
     assert counts[0, 0].tolist() == [0.0, 1.0, 2.0]  # the caller's counts are left as they were
-    with pytest.raises(ValueError, match="boosted_actions: the train interactions of 'a' end in 1 effect category"):
-        BoostedProba.fit(starts, np.zeros(80, dtype=int), actions, {0: "a"}, n_effects=3)
+    # every interaction of action 0 ends in category 2: all k counts go there
+    one_category = BoostedProba.fit(starts, np.where(actions == 0, 2, labels), actions, {0: "a"}, n_effects=3)
+    assert one_category.counts(np.array([[-0.5], [0.5]]), counts, k=10)[:, 0].tolist() == [[0.0, 0.0, 10.0]] * 2
+    with pytest.raises(ValueError, match="boosted_actions: 'b' has no train interactions"):
+        BoostedProba.fit(starts, labels, actions, {2: "b"}, n_effects=3)
     network = NetworkModel(np.full((1, 2, 3), 1 / 3), lambda s: np.zeros(len(s), dtype=int), np.zeros((3, 1)),
                            ("a", "b"))
     near = NearestEffects.fit(starts, np.zeros_like(starts), labels, actions, 2, 3, k=5)

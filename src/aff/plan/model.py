@@ -343,20 +343,23 @@ class BoostedProba:
             n_effects: int, rounds: int = 200) -> "BoostedProba":
         """One classifier per action of ``boosted`` (action index -> name) over its rows; ``rounds``
         boosting iterations (200, as measured; the synthetic worlds of the tests need fewer)."""
+        from sklearn.dummy import DummyClassifier
         from sklearn.ensemble import HistGradientBoostingClassifier
 
         starts, labels, actions = np.asarray(starts, dtype=float), np.asarray(labels, dtype=int), np.asarray(actions)
         trees = {}
         for a, name in boosted.items():
             rows = actions == a
-            if len(np.unique(labels[rows])) < 2:
-                raise ValueError(f"plan.boosted_actions: the train interactions of {name!r} end in "
-                                 f"{len(np.unique(labels[rows]))} effect category; gradient-boosted trees need at "
-                                 "least two (leave the action out, or plan with another model)")
-            # without early stopping nothing is drawn at random (its held-out split would be, and
-            # would switch itself on at 10,000 rows)
-            trees[a] = HistGradientBoostingClassifier(max_iter=rounds, early_stopping=False, random_state=0).fit(
-                starts[rows], labels[rows])
+            if not rows.any():
+                raise ValueError(f"plan.boosted_actions: {name!r} has no train interactions to fit trees on "
+                                 "(leave the action out, or plan with another model)")
+            # All in one effect category (a small experiment's lifts, say): p = 1 on it is what
+            # trees would learn, but scikit-learn's, fitted on one class, answer in two columns.
+            # Without early stopping nothing is drawn at random (its held-out split would be, and
+            # would switch itself on at 10,000 rows).
+            model = (DummyClassifier(strategy="prior") if len(np.unique(labels[rows])) == 1 else
+                     HistGradientBoostingClassifier(max_iter=rounds, early_stopping=False, random_state=0))
+            trees[a] = model.fit(starts[rows], labels[rows])
         return cls(trees, n_effects)
 
     def counts(self, states: np.ndarray, counts: np.ndarray, k: int) -> np.ndarray:
