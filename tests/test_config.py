@@ -150,10 +150,11 @@ def test_null_means_all_training_rows_and_every_shard():
 
 def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():
     base = compose("smoke")
+    base_hash = {s: stage_hash(base, s) for s in aff.config.STAGES}
 
     def changed(*overrides):
         other = compose("smoke", list(overrides))
-        return {s for s in aff.config.STAGES if stage_hash(base, s) != stage_hash(other, s)}
+        return {s for s in aff.config.STAGES if base_hash[s] != stage_hash(other, s)}
 
     assert changed("sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001") == set()
     assert changed("cluster.space=pca") == {"learn_point"}

@@ -46,6 +46,7 @@ import numpy as np
 
 from aff.data.features import VISIBILITY_FEATURE
 from aff.learn.bayesnet import effect_table
+from aff.plan.forest import FlatForest
 
 if TYPE_CHECKING:
     from aff.plan.goals import FeatureLayout
@@ -325,6 +326,15 @@ class NearestEffects:
         return Neighbourhood(counts, means, nearest_effects, nearest_labels)
 
 
+def boosted_trees(rounds: int = 200):
+    """The unfitted classifier of one boosted action: ``rounds`` boosting iterations (200, as
+    measured; the synthetic worlds of the tests need fewer). Without early stopping nothing is
+    drawn at random (its held-out split would be, and would switch itself on at 10,000 rows)."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    return HistGradientBoostingClassifier(max_iter=rounds, early_stopping=False, random_state=0)
+
+
 @dataclass
 class BoostedProba:
     """p(e | state, a) of some actions from gradient-boosted trees over the start state
@@ -335,16 +345,15 @@ class BoostedProba:
     (``benchmarks/heldout_effect_proba.py``; README, "Gradient-boosted trees for the lift").
     """
 
-    trees: Mapping[int, object]  # action index -> fitted classifier
+    trees: Mapping[int, object]  # action index -> FlatForest of its fitted classifier (or a constant)
     n_effects: int
 
     @classmethod
     def fit(cls, starts: np.ndarray, labels: np.ndarray, actions: np.ndarray, boosted: Mapping[int, str],
             n_effects: int, rounds: int = 200) -> "BoostedProba":
-        """One classifier per action of ``boosted`` (action index -> name) over its rows; ``rounds``
-        boosting iterations (200, as measured; the synthetic worlds of the tests need fewer)."""
+        """One classifier per action of ``boosted`` (action index -> name) over its rows
+        (``boosted_trees(rounds)``), answering through a ``FlatForest``."""
         from sklearn.dummy import DummyClassifier
-        from sklearn.ensemble import HistGradientBoostingClassifier
 
         starts, labels, actions = np.asarray(starts, dtype=float), np.asarray(labels, dtype=int), np.asarray(actions)
         trees = {}
@@ -355,11 +364,10 @@ class BoostedProba:
                                  "(leave the action out, or plan with another model)")
             # All in one effect category (a small experiment's lifts, say): p = 1 on it is what
             # trees would learn, but scikit-learn's, fitted on one class, answer in two columns.
-            # Without early stopping nothing is drawn at random (its held-out split would be, and
-            # would switch itself on at 10,000 rows).
-            model = (DummyClassifier(strategy="prior") if len(np.unique(labels[rows])) == 1 else
-                     HistGradientBoostingClassifier(max_iter=rounds, early_stopping=False, random_state=0))
-            trees[a] = model.fit(starts[rows], labels[rows])
+            if len(np.unique(labels[rows])) == 1:
+                trees[a] = DummyClassifier(strategy="prior").fit(starts[rows], labels[rows])
+            else:
+                trees[a] = FlatForest.of(boosted_trees(rounds).fit(starts[rows], labels[rows]))
         return cls(trees, n_effects)
 
     def counts(self, states: np.ndarray, counts: np.ndarray, k: int) -> np.ndarray:

@@ -1,0 +1,61 @@
+"""The lift's gradient-boosted trees answered by scikit-learn and by ``aff.plan.forest.FlatForest``.
+
+    python benchmarks/bench_forest.py experiment=paper
+
+Fits the trees of ``plan.boosted_actions`` as the ``boosted`` plan model does (on the plan
+point's train split), then times ``predict_proba`` of each on batches of 1-100 train start
+states, the sizes a search asks for, and checks that the two answers are the same bits.
+Prints milliseconds per call. Needs the plan point's learning outputs.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+
+from aff import variants
+from aff.config import compose, validate
+from aff.data.shards import ACTIONS
+from aff.learn.inputs import action_index, train_mask
+from aff.paths import ExperimentPaths
+from aff.plan.forest import FlatForest
+from aff.plan.learned import load_point
+from aff.plan.model import boosted_trees
+
+BATCHES = (1, 5, 20, 100)
+
+
+def _ms_per_call(predict, states: np.ndarray, calls: int = 30) -> float:
+    start = time.perf_counter()
+    for _ in range(calls):
+        predict(states)
+    return (time.perf_counter() - start) / calls * 1e3
+
+
+def main(argv: list[str]) -> None:
+    experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
+    overrides = [a for a in argv if not a.startswith("experiment=")]
+    cfg = validate(compose(experiment, overrides))
+    exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
+    point = load_point(exp, cfg.plan.object_k, cfg.plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    df = point.features
+    starts = df[[f"init_{n}" for n in point.layout.names]].to_numpy(dtype=np.float64)
+    train = train_mask(df)
+    rows = []
+    for action in cfg.plan.boosted_actions:
+        these = train & (action_index(df) == ACTIONS.index(action))
+        model = boosted_trees().fit(starts[these], point.effect_labels[these])
+        forest = FlatForest.of(model)
+        for n in BATCHES:
+            states = starts[these][:n]
+            same = np.array_equal(model.predict_proba(states), forest.predict_proba(states))
+            rows.append(dict(action=action, states=n, scikit_learn_ms=_ms_per_call(model.predict_proba, states),
+                             flat_forest_ms=_ms_per_call(forest.predict_proba, states), same_bits=same))
+    print(pd.DataFrame(rows).to_string(index=False, float_format="%.2f"))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
