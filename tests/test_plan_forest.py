@@ -32,6 +32,7 @@ def test_the_flat_forest_gives_scikit_learns_probabilities_to_the_bit(n_classes,
     at_threshold[np.arange(len(inner)), forest.feature[inner]] = forest.threshold[inner]
     for batch in (states[:1], states[:7], states, at_threshold):
         assert np.array_equal(forest.predict_proba(batch), model.predict_proba(batch))
+    assert forest.predict_proba(states[:0]).shape == (0, n_classes)
     assert forest.classes_.tolist() == list(range(n_classes))
     # float32 states are compared in float64, as scikit-learn does
     assert np.array_equal(forest.predict_proba(states.astype(np.float32)),

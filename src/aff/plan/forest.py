@@ -69,7 +69,7 @@ class FlatForest:
             step = np.where(go_left, self.left[at], self.right[at])
             node[walking] = step
             walking = walking[step != at]
-        leaves = self.value[node].reshape(n, -1, per_iteration)
+        leaves = self.value[node].reshape(n, len(self.roots) // per_iteration, per_iteration)
         # a cumulative sum adds one iteration after the other, as scikit-learn does
         terms = np.concatenate([np.broadcast_to(self.baseline[None], (n, 1, per_iteration)), leaves], axis=1)
         return np.cumsum(terms, axis=1)[:, -1]
