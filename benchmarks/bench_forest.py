@@ -42,7 +42,7 @@ def main(argv: list[str]) -> None:
     exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
     point = load_point(exp, cfg.plan.object_k, cfg.plan.bottleneck, cfg.cluster.space, cfg.inputs)
     df = point.features
-    starts = df[[f"init_{n}" for n in point.layout.names]].to_numpy(dtype=np.float64)
+    starts = point.starts()
     train = train_mask(df)
     rows = []
     for action in cfg.plan.boosted_actions:

@@ -47,7 +47,7 @@ def main(argv: list[str]) -> None:
     point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
     local = _local(point.one_step("particles", plan).network_model)
     df, labels = point.features, point.effect_labels
-    starts = df[[f"init_{n}" for n in point.layout.names]].to_numpy(dtype=np.float64)
+    starts = point.starts()
     actions = action_index(df)
     train, test = train_mask(df), (df["split"] == "test").to_numpy()
     n_effects = point.network.cardinality["effect"]

@@ -279,7 +279,7 @@ def _check_across_keys(c: schema.Root) -> None:
         for where in ("sweep.reference", "plan"):
             value = getattr(sweep.reference if where == "sweep.reference" else c.plan, key)
             require(value in grid, f"{where}.{key}", value, f"one of sweep.{key} {grid} (a point of the sweep)")
-    if {"particles", "boosted"} & set(c.plan.models):
+    if set(schema.PARTICLE_MODELS) & set(c.plan.models):
         require(c.plan.particles <= c.plan.neighbours, "plan.particles", c.plan.particles,
                 f"an integer up to plan.neighbours = {c.plan.neighbours} (the particles are the nearest of them)")
     require(max(sweep.bottleneck) < n_inputs, "sweep.bottleneck", sweep.bottleneck,

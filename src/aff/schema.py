@@ -57,6 +57,8 @@ GoalKind = Literal["left", "right", "farther", "lifted", "gone"]
 GOAL_KINDS: tuple[str, ...] = get_args(GoalKind)
 PlanModel = Literal["paper", "conditioned", "local", "particles", "boosted"]
 PLAN_MODELS: tuple[str, ...] = get_args(PlanModel)
+# the plan models whose branches include the `plan.particles` nearest neighbours' own effects
+PARTICLE_MODELS: tuple[str, ...] = ("particles", "boosted")
 
 
 def distinct_list(item: Any, min_length: int = 1) -> Any:

@@ -41,7 +41,7 @@ from aff.plan.model import (
     rest_ceiling,
     seen_extent,
 )
-from aff.schema import PLAN_MODELS
+from aff.schema import PARTICLE_MODELS, PLAN_MODELS
 
 SVM_BASELINE = "effect_from_object_action"
 
@@ -96,6 +96,10 @@ class LearnedPoint:
     svm_predict: Callable[[np.ndarray, np.ndarray], np.ndarray]
     object_k: int
 
+    def starts(self) -> np.ndarray:
+        """Every row's start state (its init features in the layout's order), as the models see them."""
+        return self.features[[f"init_{n}" for n in self.layout.names]].to_numpy(dtype=np.float64)
+
     def one_step(self, model: str = "paper", plan=None) -> LearnedModels:
         """The network and SVM one-step models of ``model`` (one of ``aff.schema.PLAN_MODELS``).
         The models beyond the paper's read the ``plan`` config section: ``conditioned`` its
@@ -133,12 +137,12 @@ class LearnedPoint:
                                  svm_model=Memoized(svm_model), layout=self.layout, features=df)
         # learning reads init and effect columns: final = init + effect (the vanished-effect
         # views change only the rows whose object vanished, which seen_extent leaves out)
-        init = df.loc[train, [f"init_{n}" for n in names]].to_numpy(dtype=np.float64)
+        init = self.starts()[train]
         final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
         if model in ("local", "particles", "boosted"):
             near = NearestEffects.fit(init, train_effects, train_labels, train_actions, len(ACTIONS), n_effects,
                                       plan.neighbours)
-            particles = plan.particles if model in ("particles", "boosted") else 0
+            particles = plan.particles if model in PARTICLE_MODELS else 0
             boosted = (BoostedProba.fit(init, train_labels, train_actions,
                                         {ACTIONS.index(a): a for a in plan.boosted_actions}, n_effects)
                        if model == "boosted" else None)
