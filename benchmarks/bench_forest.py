@@ -22,7 +22,7 @@ from aff.data.shards import ACTIONS
 from aff.learn.inputs import action_index, train_mask
 from aff.paths import ExperimentPaths
 from aff.plan.forest import FlatForest
-from aff.plan.learned import load_point
+from aff.plan.learned import load_plan_point
 from aff.plan.model import boosted_trees
 
 BATCHES = (1, 5, 20, 100)
@@ -40,7 +40,7 @@ def main(argv: list[str]) -> None:
     overrides = [a for a in argv if not a.startswith("experiment=")]
     cfg = validate(compose(experiment, overrides))
     exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
-    point = load_point(exp, cfg.plan.object_k, cfg.plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    point = load_plan_point(exp, cfg)
     df = point.features
     starts = point.starts()
     train = train_mask(df)

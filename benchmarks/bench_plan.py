@@ -15,7 +15,7 @@ import numpy as np
 from aff.config import compose, validate
 from aff.paths import ExperimentPaths
 from aff.plan.goals import make_goals
-from aff.plan.learned import load_point
+from aff.plan.learned import load_plan_point
 from aff.plan.search import NoPlanFound, best_first, exhaustive, most_likely_to_succeed
 
 
@@ -38,8 +38,7 @@ def main(argv: list[str]) -> None:
     experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "smoke")
     cfg = validate(compose(experiment, overrides))
     plan = cfg.plan
-    models = load_point(ExperimentPaths.from_config(cfg), plan.object_k, plan.bottleneck, cfg.cluster.space,
-                        cfg.inputs).one_step()
+    models = load_plan_point(ExperimentPaths.from_config(cfg), cfg).one_step()
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models.layout, plan.visible_min)
     df = models.features
     cols = [f"init_{n}" for n in models.layout.names]

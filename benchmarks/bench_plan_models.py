@@ -30,7 +30,7 @@ from aff.config import compose, validate
 from aff.paths import ExperimentPaths
 from aff.plan.closed_loop import PlanningWorld, run_episode
 from aff.plan.goals import make_goals
-from aff.plan.learned import load_point
+from aff.plan.learned import load_plan_point
 from aff.plan.scenes import episode_scenes
 from aff.plan.search import PlanningPolicy, best_first, most_likely_to_succeed
 
@@ -40,7 +40,7 @@ def main(argv: list[str]) -> None:
     experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
     cfg = validate(compose(experiment, overrides))
     plan, exp = cfg.plan, ExperimentPaths.from_config(cfg)
-    point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    point = load_plan_point(exp, cfg)
     models = {name: point.one_step(name, plan) for name in ("paper", "conditioned")}
 
     def most_probable(m, goal, origin, start, depth):

@@ -28,7 +28,7 @@ from aff.config import compose, validate
 from aff.data.shards import ACTIONS
 from aff.learn.inputs import action_index, train_mask
 from aff.paths import ExperimentPaths
-from aff.plan.learned import load_point
+from aff.plan.learned import load_plan_point
 from aff.plan.model import BoostedProba, Local
 
 
@@ -44,7 +44,7 @@ def main(argv: list[str]) -> None:
     cfg = validate(compose(experiment, overrides))
     plan = cfg.plan
     exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
-    point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    point = load_plan_point(exp, cfg)
     local = _local(point.one_step("particles", plan).network_model)
     df, labels = point.features, point.effect_labels
     starts = point.starts()

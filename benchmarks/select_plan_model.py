@@ -27,7 +27,7 @@ from aff.data.shards import ACTIONS
 from aff.paths import ExperimentPaths
 from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, episode_row, policy_name, run_episode
 from aff.plan.goals import make_goals
-from aff.plan.learned import load_point
+from aff.plan.learned import load_plan_point
 from aff.plan.oracle import fixed_action, oracle_search
 from aff.plan.scenes import episode_scenes
 from aff.plan.search import PlanningPolicy, planner
@@ -44,7 +44,7 @@ def main(argv: list[str]) -> None:
     if scenes_seed == int(cfg.seed):
         raise SystemExit(f"scenes_seed={scenes_seed} is the closed loop's own seed; choose another")
     plan, exp = cfg.plan, ExperimentPaths.from_config(cfg)
-    point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    point = load_plan_point(exp, cfg)
     policies = {}
     for name in plan.models:
         m = point.one_step(name, plan)

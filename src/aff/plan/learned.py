@@ -157,6 +157,11 @@ class LearnedPoint:
                              layout=self.layout, features=df)
 
 
+def load_plan_point(exp: ExperimentPaths, cfg) -> LearnedPoint:
+    """The sweep point the planner plans at (``plan.object_k``, ``plan.bottleneck``), in the config's space and inputs."""
+    return load_point(exp, cfg.plan.object_k, cfg.plan.bottleneck, cfg.cluster.space, cfg.inputs)
+
+
 def load_point(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, inputs) -> LearnedPoint:
     """The sweep point's learned models for the planner; ``inputs`` is the config's inputs section."""
     features = exp.features

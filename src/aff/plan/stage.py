@@ -24,7 +24,7 @@ from aff.data.features import VISIBILITY_FEATURE
 from aff.paths import ExperimentPaths
 from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, episode_row, policy_name, run_episode
 from aff.plan.goals import make_goals
-from aff.plan.learned import LearnedModels, load_point
+from aff.plan.learned import LearnedModels, load_plan_point
 from aff.plan.report import closed_loop_summary, log_to_mlflow, markdown
 from aff.plan.scenes import PLAN_STREAM, episode_scenes
 from aff.plan.search import NoPlanFound, PlanningPolicy, best_first, exhaustive, planner, success_probability
@@ -127,7 +127,7 @@ def run_planning(cfg, exp: ExperimentPaths) -> None:
     """The whole stage for the validated config ``cfg``; outputs in ``exp.planning_dir``, then
     MLflow (when ``tracking.enabled``)."""
     plan = cfg.plan
-    point = load_point(exp, plan.object_k, plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    point = load_plan_point(exp, cfg)
     models = {name: point.one_step(name, plan) for name in plan.models}
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, next(iter(models.values())).layout,
                        plan.visible_min)
