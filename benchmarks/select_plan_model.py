@@ -50,7 +50,7 @@ def main(argv: list[str]) -> None:
         m = point.one_step(name, plan)
         for kind in PLANNERS:
             policies[policy_name(kind, name)] = PlanningPolicy(getattr(m, f"{kind}_model"), m.network_model,
-                                                               planner(name, plan.threshold))
+                                                               planner(name, plan.threshold, plan.discount))
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, m.layout, plan.visible_min)
     rows, t0 = [], time.perf_counter()
     with PlanningWorld(cfg) as world:

@@ -45,7 +45,7 @@ def _episode(world, goal, policy, seed, object_type="box_small", depth=2):
     scene.reset(object_type, rng)
     before = scene.object_pose()
     result = run_episode(scene, perceiver(scene, featurize, rng), goal, policy, depth=depth, replan=True,
-                         actions=ACTIONS, planning=PlanningPolicy(MODEL, MODEL, planner("paper", 0.15)),
+                         actions=ACTIONS, planning=PlanningPolicy(MODEL, MODEL, planner("paper", 0.15, 1.0)),
                          action_rng=np.random.default_rng(seed + 1))
     return before, result
 

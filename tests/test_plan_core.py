@@ -9,6 +9,7 @@ from aff.data.features import feature_names
 from aff.plan.closed_loop import run_episode
 from aff.plan.goals import FeatureLayout
 from aff.plan.search import PlanningPolicy, planner
+from aff.schema import Plan
 
 ACTIONS = ("push_left", "push_right", "push_forward", "lift")
 LAYOUT = FeatureLayout(feature_names())
@@ -18,16 +19,19 @@ N = len(LAYOUT.names)
 def closed_loop(models, world, starts, goals):
     """Success rate and first actions per (model name, goal kind): each model's network policy
     in ``world(start)`` for every start (a synthetic world with ``state``, ``execute`` and
-    ``object_pose``), plans of at most 3 actions, re-planned after each action."""
+    ``object_pose``), plans of at most 3 actions, re-planned after each action, with the
+    config's default pruning threshold and discount."""
+    defaults = Plan.model_fields
     success, first = {}, {}
     for name, model in models.items():
+        search = planner(name, defaults["threshold"].default, defaults["discount"].default)
         for goal in goals:
             results = []
             for start in starts:
                 w = world(start)
                 results.append(run_episode(w, lambda w=w: w.state.copy(), goal, f"network/{name}", depth=3,
                                            replan=True, actions=ACTIONS,
-                                           planning=PlanningPolicy(model, model, planner(name, 0.15))))
+                                           planning=PlanningPolicy(model, model, search)))
             success[name, goal.kind] = np.mean([r.success for r in results])
             first[name, goal.kind] = [r.actions[:1] for r in results]
     return success, first

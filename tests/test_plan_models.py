@@ -2,6 +2,7 @@
 hand-built numbers and a synthetic world whose answer is known."""
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
@@ -307,33 +308,65 @@ def test_most_likely_to_succeed_is_the_best_of_every_sequence(seed):
         assert success_probability(model, g, s, s, plan.actions) == pytest.approx(plan.probability)
 
 
+_KIND = LAYOUT.names.index("polar_00")  # the scripted worlds' marker: 1 at the start, 0.5 once lifted, 0 lost
+
+
+@dataclass
+class _LiftThenPushLeft:
+    """One object, scripted: ``lift`` only marks it lifted; ``push_left`` has two branches,
+    the first 20 cm to the left, the second there too if ``second_reaches``, else to a lost
+    state that no action moves. Their probabilities: ``at_start``, and ``after_lift``."""
+
+    at_start: tuple[float, float]
+    after_lift: tuple[float, float]
+    second_reaches: bool
+    actions: ClassVar[tuple[str, ...]] = ACTIONS
+
+    def given(self, origin, start):
+        return self
+
+    def branches(self, states):
+        proba = np.zeros((len(states), len(ACTIONS), 2))
+        children = np.repeat(states[:, None, None, :], 2, axis=2).repeat(len(ACTIONS), axis=1).copy()
+        left, lift = ACTIONS.index("push_left"), ACTIONS.index("lift")
+        for i, s in enumerate(states):
+            if s[_KIND] == 0.0:
+                proba[i, :, 0] = 1.0
+                continue
+            children[i, left] += shift(dy=0.2)
+            if not self.second_reaches:
+                children[i, left, 1] = state(y=0.0, kind=0.0)
+            proba[i, left] = self.after_lift if s[_KIND] == 0.5 else self.at_start
+            proba[i, lift, 0] = 1.0
+            children[i, lift, 0] = state(y=0.0, kind=0.5)
+        return proba, children
+
+
 def test_a_longer_sequence_does_not_win_by_the_rounding_of_its_sum():
-    # push_left reaches the goal for sure in one branch; lift does nothing, after which push_left
-    # reaches it in two branches whose probabilities sum to 1 + 2^-52 in floating point
-    start, after_lift = state(y=0.0), state(y=0.0, kind=0.5)
-    goal = Goal("left", 0.15, LAYOUT)
-
-    class Rounding:
-        actions = ACTIONS
-
-        def given(self, origin, start):
-            return self
-
-        def branches(self, states):
-            proba = np.zeros((len(states), len(ACTIONS), 2))
-            children = np.repeat(states[:, None, None, :], 2, axis=2).repeat(len(ACTIONS), axis=1).copy()
-            for i, s in enumerate(states):
-                left = ACTIONS.index("push_left")
-                children[i, left] += shift(dy=0.2)
-                lifted_before = s[LAYOUT.names.index("polar_00")] == 0.5
-                proba[i, left] = (0.5, 0.5 + 2.0 ** -52) if lifted_before else (1.0, 0.0)
-                proba[i, ACTIONS.index("lift"), 0] = 1.0
-                children[i, ACTIONS.index("lift"), 0] = after_lift
-            return proba, children
-
-    plan = most_likely_to_succeed(Rounding(), goal, start, start, 2)
+    # push_left reaches the goal for sure in one branch; after a lift it reaches it in two
+    # branches whose probabilities sum to 1 + 2^-52 in floating point
+    start, goal = state(y=0.0), Goal("left", 0.15, LAYOUT)
+    model = _LiftThenPushLeft(at_start=(1.0, 0.0), after_lift=(0.5, 0.5 + 2.0 ** -52), second_reaches=True)
+    plan = most_likely_to_succeed(model, goal, start, start, 2)
     assert 0.5 + (0.5 + 2.0 ** -52) > 1.0  # what would win without the tolerance
     assert plan.actions == ("push_left",) and plan.probability == 1.0
+
+
+def test_a_discount_keeps_a_longer_sequence_only_where_it_wins_by_more_than_the_discount():
+    # push_left reaches the goal with 0.9 and otherwise loses the object for good; after a lift
+    # it reaches it with 0.95: (lift, push_left) 0.95 against 0.9, discounted 0.95 d against 0.9,
+    # so the longer one wins only for d > 0.9 / 0.95 = 0.947
+    start, goal = state(y=0.0), Goal("left", 0.15, LAYOUT)
+    model = _LiftThenPushLeft(at_start=(0.9, 0.1), after_lift=(0.95, 0.05), second_reaches=False)
+    assert success_probability(model, goal, start, start, ("lift", "push_left")) == pytest.approx(0.95)
+    undiscounted = most_likely_to_succeed(model, goal, start, start, 2)
+    assert undiscounted.actions == ("lift", "push_left") and undiscounted.probability == pytest.approx(0.95)
+    assert most_likely_to_succeed(model, goal, start, start, 2, discount=0.96).actions == ("lift", "push_left")
+    discounted = most_likely_to_succeed(model, goal, start, start, 2, discount=0.94)
+    # the plan's probability is its success probability, not the discounted ranking value
+    assert discounted.actions == ("push_left",) and discounted.probability == pytest.approx(0.9)
+    with pytest.raises(ValueError, match=r"discount must be in \(0, 1\], got 0"):
+        most_likely_to_succeed(model, goal, start, start, 2, discount=0.0)
 
 
 @dataclass

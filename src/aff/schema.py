@@ -467,6 +467,12 @@ class Plan(Section):
     """closed-loop episodes per goal and policy, each on a fresh random scene"""
     replan: bool = True
     """re-plan from the perceived state after every executed action (else run the plan open-loop)"""
+    discount: Annotated[float, Field(gt=0, le=1)] = 0.9
+    """every model but paper: action sequences are ranked by their success probability with the
+    mass that reaches the goal at step d weighted discount^(d - 1), so that a longer sequence wins
+    only by a clear margin (a goal reached sooner leaves actions to re-plan with when the model was
+    wrong); 1 ranks by the success probability alone. Chosen on the selection scenes (README,
+    "Closed loop")"""
     models: distinct_list(PlanModel) = ["paper", "boosted"]
     """one-step models the network and SVM policies plan with, side by side (aff.plan.model).
     paper: as in [29], a branch adds its effect category's mean effect, and the search follows

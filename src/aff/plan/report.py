@@ -94,7 +94,8 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         "the predicted path, an object whose predicted centre lies beyond where objects were seen on the table "
         "(train split) is gone, an object held up after a lift is predicted from where the next action's "
         "release puts it (the state it was lifted from, as the simulator puts it back), and the "
-        "plan is the action sequence most likely to reach the goal summed over every branch;",
+        "plan is the action sequence most likely to reach the goal summed over every branch, the mass reaching "
+        f"it at step d weighted {plan.discount:g}^(d - 1);",
         f"- `local`: the conditioned model, but a branch adds the mean effect of the {plan.neighbours} train "
         "interactions of the action whose start states lie nearest the state (standardised features) that ended "
         "in its effect category, and its probability counts them, with the network's p(e | o, a) as a prior "

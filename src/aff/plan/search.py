@@ -176,7 +176,7 @@ _TIE_DECIMALS = 12
 
 
 def most_likely_to_succeed(model: OneStepModel, goal: Goal, origin: np.ndarray, start: np.ndarray,
-                           depth: int) -> SequencePlan:
+                           depth: int, discount: float = 1.0) -> SequencePlan:
     """The action sequence of at most ``depth`` actions with the highest probability of reaching
     the goal when executed open-loop (``success_probability``, summed over all effect branches,
     stopping at the goal), where :func:`best_first` follows the single most probable branch.
@@ -185,8 +185,15 @@ def most_likely_to_succeed(model: OneStepModel, goal: Goal, origin: np.ndarray, 
     is credited to the action prefix of length d; a sequence's success is the sum over its
     prefixes. Ties (to ``_TIE_DECIMALS``) go to shorter sequences, then to earlier actions. Raises
     :class:`NoPlanFound` when no sequence can reach the goal.
+
+    ``discount`` < 1 ranks the sequences by their success discounted per step, the mass reaching
+    the goal at step d counting ``discount ** (d - 1)``; the plan's ``probability`` stays its
+    success probability. In the closed loop a goal reached sooner leaves actions to replan with
+    when the model was wrong, and each further predicted step compounds the model's errors.
     """
     _check(depth, 0.0)
+    if not 0.0 < discount <= 1.0:
+        raise ValueError(f"discount must be in (0, 1], got {discount!r}")
     start = np.asarray(start, dtype=float)
     model = model.given(origin, start)
     n_actions = len(model.actions)
@@ -216,8 +223,10 @@ def most_likely_to_succeed(model: OneStepModel, goal: Goal, origin: np.ndarray, 
     best, best_key, best_p = None, None, 0.0
     for seq in itertools.chain.from_iterable(itertools.product(range(n_actions), repeat=d)
                                              for d in range(1, depth + 1)):
-        p = sum(credit.get(seq[:k], 0.0) for k in range(1, len(seq) + 1))
-        key = (-round(p, _TIE_DECIMALS), len(seq), seq)
+        reached = [credit.get(seq[:k], 0.0) for k in range(1, len(seq) + 1)]
+        p = sum(reached)
+        value = sum(m * discount ** d for d, m in enumerate(reached))  # = p, bit for bit, at 1
+        key = (-round(value, _TIE_DECIMALS), len(seq), seq)
         if p > 0.0 and (best_key is None or key < best_key):
             best, best_key, best_p = seq, key, p
     return SequencePlan(tuple(model.actions[a] for a in best), best_p, expanded)
@@ -254,10 +263,11 @@ class PlanningPolicy:
         return success_probability(self.judge, goal, origin, state, actions)
 
 
-def planner(model: str, threshold: float) -> Search:
+def planner(model: str, threshold: float, discount: float) -> Search:
     """How a policy plans with one-step model ``model`` (``plan.models``): the paper's model with
     [29]'s most probable branch sequence, pruned at ``threshold``; the others (``conditioned``,
-    ``local``, ``particles``) with the action sequence most likely to succeed over every branch."""
+    ``local``, ``particles``, ``boosted``) with the action sequence most likely to succeed over
+    every branch, its success discounted per step by ``discount``."""
     if model == "paper":
         return lambda m, goal, origin, start, depth: best_first(m, goal, origin, start, depth, threshold)
-    return most_likely_to_succeed
+    return lambda m, goal, origin, start, depth: most_likely_to_succeed(m, goal, origin, start, depth, discount)

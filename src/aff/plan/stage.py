@@ -91,7 +91,7 @@ def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
     plan = cfg.plan
     actions = next(iter(models.values())).network_model.actions
     policies = [(policy_name(kind, name), PlanningPolicy(getattr(m, f"{kind}_model"), m.network_model,
-                                                         planner(name, plan.threshold)))
+                                                         planner(name, plan.threshold, plan.discount)))
                 for name, m in models.items() for kind in PLANNERS] + [("random", None)]
     rows = []
     scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, cfg.sim.objects)
