@@ -326,9 +326,12 @@ class NearestEffects:
         return Neighbourhood(counts, means, nearest_effects, nearest_labels)
 
 
-def boosted_trees(rounds: int = 200):
-    """The unfitted classifier of one boosted action: ``rounds`` boosting iterations (200, as
-    measured; the synthetic worlds of the tests need fewer). Without early stopping nothing is
+BOOSTING_ROUNDS = 200  # boosting iterations of a boosted action's trees, as measured
+
+
+def boosted_trees(rounds: int = BOOSTING_ROUNDS):
+    """The unfitted classifier of one boosted action: ``rounds`` boosting iterations (the synthetic
+    worlds of the tests need fewer than ``BOOSTING_ROUNDS``). Without early stopping nothing is
     drawn at random (its held-out split would be, and would switch itself on at 10,000 rows)."""
     from sklearn.ensemble import HistGradientBoostingClassifier
 
@@ -350,7 +353,7 @@ class BoostedProba:
 
     @classmethod
     def fit(cls, starts: np.ndarray, labels: np.ndarray, actions: np.ndarray, boosted: Mapping[int, str],
-            n_effects: int, rounds: int = 200) -> "BoostedProba":
+            n_effects: int, rounds: int = BOOSTING_ROUNDS) -> "BoostedProba":
         """One classifier per action of ``boosted`` (action index -> name) over its rows
         (``boosted_trees(rounds)``), answering through a ``FlatForest``."""
         from sklearn.dummy import DummyClassifier
