@@ -18,7 +18,29 @@ def _first(*config: str) -> set[tuple[str, tuple]]:
 def test_exactly_the_plan_jobs_inputs_go_first(k, b):
     config = ["experiment=smoke", f'overrides=["plan.object_k={k}","plan.bottleneck={b}"]']
     assert _first(*config) == {
-        ("learn_effects", ()), ("learn_svm", ()), ("plan", ()),
+        ("learn_effects", ()), ("learn_svm", ()), ("oracle", ()), ("plan", ()),
         ("learn_autoencoder", (("bottleneck", str(b)),)),
         ("learn_point", (("bottleneck", str(b)), ("object_k", str(k)))),
     }
+
+
+def _nice(job) -> int:
+    extra = job.resources["slurm_extra"]
+    assert extra in ("--nice=0", "--nice=100"), job
+    return int(extra.removeprefix("--nice="))
+
+
+@pytest.mark.slow
+def test_on_slurm_the_plan_jobs_inputs_and_their_group_jobs_go_first():
+    """SLURM ignores ``priority:``; ``--nice`` orders its queue the same way, and the members of
+    each group job of the SLURM profile (a shard's simulate and featurize, a point's learn_point
+    and evaluate_point) ask for one nice, as Snakemake requires of a string resource."""
+    k, b = 5, 2
+    jobs = dry_run_jobs("experiment=smoke", f'overrides=["plan.object_k={k}","plan.bottleneck={b}"]')
+    point = (("bottleneck", str(b)), ("object_k", str(k)))
+    first = {(job.rule, tuple(sorted((n, v) for n, v in job.wildcards.items() if n != "root")))
+             for job in jobs if job.rule != "all" and _nice(job) == 0}
+    assert first == {("learn_effects", ()), ("learn_svm", ()), ("oracle", ()), ("plan", ()),
+                     ("learn_autoencoder", (("bottleneck", str(b)),)), ("learn_point", point),
+                     ("evaluate_point", point)}
+    assert {_nice(job) for job in jobs if job.rule in ("simulate", "featurize")} == {100}

@@ -150,7 +150,7 @@ def job_resources(stage):
     soon as it fits either way). A larger data set needs more: ``--set-resources
     <rule>:runtime=<minutes>`` (README, "On a SLURM cluster")."""
     return {"mem_mb": MEM_MB[stage], "runtime": max(10, math.ceil(4 * LONGEST_S[stage] / 60)),
-            "cpus_per_task": lambda wildcards, threads: threads}
+            "cpus_per_task": lambda wildcards, threads: threads, "slurm_extra": slurm_nice(stage)}
 
 
 # BLAS, OpenMP (scikit-learn's K-means) and torch (aff.apps.stage_app) each start one
@@ -325,6 +325,7 @@ _PLAN_WAITS_FOR = {
     "learn_point": lambda o, w: (int(w.object_k), int(w.bottleneck)) == (o.cfg.plan.object_k, o.cfg.plan.bottleneck),
     "learn_effects": lambda o, w: True,
     "learn_svm": lambda o, w: True,
+    "oracle": lambda o, w: True,
     "plan": lambda o, w: True,
 }
 
@@ -338,6 +339,27 @@ def plan_first(stage):
     with that profile, which has no rule plan. In a study a folder's jobs follow the plan of
     the run that owns the folder (``owner``)."""
     return lambda wildcards: int(_PLAN_WAITS_FOR[stage](owner(stage, wildcards), wildcards))
+
+
+# SLURM never sees `priority:`. It starts what it queues first in, first out (priority/basic)
+# or by its own factors, and Snakemake queues every ready job at once: the 42 shard jobs went
+# ahead of the oracle, and the plan's sweep point behind the others, so the plan job ran last,
+# alone (README, "On a SLURM cluster"). `sbatch --nice=<n>` lowers a job's priority by n under
+# either, and needs no privilege for n >= 0.
+SLURM_NICE_LATER = 100  # SLURM's own default adjustment for `--nice` without a value
+# A group job (the SLURM profile's `groups`) is one sbatch call: Snakemake refuses a string
+# resource that differs between its members, so a member takes the nice of the job it rides in.
+_RIDES_IN = {"featurize": "simulate", "evaluate_point": "learn_point"}
+
+
+def slurm_nice(stage):
+    """``slurm_extra`` of ``stage``'s jobs: ``--nice=0`` for the jobs the plan job waits for, the
+    plan job and what rides in their group job, ``--nice=100`` for the rest. Unlike ``plan_first``
+    it follows the plan of the invocation's first run (``PLAIN``) in every folder, so that the
+    members of a group job agree also in a study whose runs share a sweep point but not its
+    evaluation. Ignored by every executor but SLURM's."""
+    waits = _PLAN_WAITS_FOR.get(_RIDES_IN.get(stage, stage))
+    return lambda wildcards: f"--nice={0 if waits and waits(PLAIN, wildcards) else SLURM_NICE_LATER}"
 
 
 def structure_inputs(wildcards):

@@ -10,6 +10,7 @@ rule oracle:
         PAT.log("oracle"),
     benchmark:
         PAT.benchmark("oracle")
+    priority: plan_first("oracle")
     threads: 1
     resources:
         **job_resources("oracle"),
