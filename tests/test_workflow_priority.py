@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
+import yaml
 
 from dry_run import dry_run_jobs
+
+PROFILE = Path(__file__).resolve().parents[1] / "workflow" / "profiles" / "slurm"
 
 
 def _first(*config: str) -> set[tuple[str, tuple]]:
@@ -32,15 +37,25 @@ def _nice(job) -> int:
 
 @pytest.mark.slow
 def test_on_slurm_the_plan_jobs_inputs_and_their_group_jobs_go_first():
-    """SLURM ignores ``priority:``; ``--nice`` orders its queue the same way, and the members of
-    each group job of the SLURM profile (a shard's simulate and featurize, a point's learn_point
-    and evaluate_point) ask for one nice, as Snakemake requires of a string resource."""
+    """SLURM ignores ``priority:``; ``--nice`` orders its queue the same way. The members of each
+    group job of the SLURM profile (its ``groups``: one shard's simulate and featurize, one
+    point's learn_point and evaluate_point) ask for one nice, as Snakemake requires of a string
+    resource: the plan's point is evaluated at nice 0 with it, every shard runs at 100."""
     k, b = 5, 2
-    jobs = dry_run_jobs("experiment=smoke", f'overrides=["plan.object_k={k}","plan.bottleneck={b}"]')
+    jobs = [job for job in dry_run_jobs("experiment=smoke", f'overrides=["plan.object_k={k}","plan.bottleneck={b}"]')
+            if job.rule != "all"]
+
+    def chain(job) -> tuple:
+        return tuple(sorted((n, v) for n, v in job.wildcards.items() if n != "root"))
+
     point = (("bottleneck", str(b)), ("object_k", str(k)))
-    first = {(job.rule, tuple(sorted((n, v) for n, v in job.wildcards.items() if n != "root")))
-             for job in jobs if job.rule != "all" and _nice(job) == 0}
-    assert first == {("learn_effects", ()), ("learn_svm", ()), ("oracle", ()), ("plan", ()),
-                     ("learn_autoencoder", (("bottleneck", str(b)),)), ("learn_point", point),
-                     ("evaluate_point", point)}
-    assert {_nice(job) for job in jobs if job.rule in ("simulate", "featurize")} == {100}
+    assert {(job.rule, chain(job)) for job in jobs if _nice(job) == 0} == {
+        ("learn_effects", ()), ("learn_svm", ()), ("oracle", ()), ("plan", ()),
+        ("learn_autoencoder", (("bottleneck", str(b)),)), ("learn_point", point), ("evaluate_point", point)}
+    groups = dict(g.split("=") for g in yaml.safe_load((PROFILE / "config.yaml").read_text())["groups"])
+    nice_of_group_job: dict[tuple, set[int]] = {}
+    for job in jobs:
+        if job.rule in groups:
+            nice_of_group_job.setdefault((groups[job.rule], chain(job)), set()).add(_nice(job))
+    assert {len(n) for n in nice_of_group_job.values()} == {1}
+    assert {n for (group, _), (n,) in nice_of_group_job.items() if group == "shard"} == {100}
