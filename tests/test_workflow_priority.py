@@ -12,10 +12,14 @@ from dry_run import dry_run_jobs
 PROFILE = Path(__file__).resolve().parents[1] / "workflow" / "profiles" / "slurm"
 
 
+def _chain(job) -> tuple:
+    """A job's wildcards but the root: its shard or point, the same in every folder."""
+    return tuple(sorted((k, v) for k, v in job.wildcards.items() if k != "root"))
+
+
 def _first(*config: str) -> set[tuple[str, tuple]]:
     """(rule, wildcards but the root) of the jobs with a priority above 0."""
-    return {(job.rule, tuple(sorted((k, v) for k, v in job.wildcards.items() if k != "root")))
-            for job in dry_run_jobs(*config) if job.priority > 0}
+    return {(job.rule, _chain(job)) for job in dry_run_jobs(*config) if job.priority > 0}
 
 
 @pytest.mark.slow
@@ -44,18 +48,14 @@ def test_on_slurm_the_plan_jobs_inputs_and_their_group_jobs_go_first():
     k, b = 5, 2
     jobs = [job for job in dry_run_jobs("experiment=smoke", f'overrides=["plan.object_k={k}","plan.bottleneck={b}"]')
             if job.rule != "all"]
-
-    def chain(job) -> tuple:
-        return tuple(sorted((n, v) for n, v in job.wildcards.items() if n != "root"))
-
     point = (("bottleneck", str(b)), ("object_k", str(k)))
-    assert {(job.rule, chain(job)) for job in jobs if _nice(job) == 0} == {
+    assert {(job.rule, _chain(job)) for job in jobs if _nice(job) == 0} == {
         ("learn_effects", ()), ("learn_svm", ()), ("oracle", ()), ("plan", ()),
         ("learn_autoencoder", (("bottleneck", str(b)),)), ("learn_point", point), ("evaluate_point", point)}
     groups = dict(g.split("=") for g in yaml.safe_load((PROFILE / "config.yaml").read_text())["groups"])
     nice_of_group_job: dict[tuple, set[int]] = {}
     for job in jobs:
         if job.rule in groups:
-            nice_of_group_job.setdefault((groups[job.rule], chain(job)), set()).add(_nice(job))
+            nice_of_group_job.setdefault((groups[job.rule], _chain(job)), set()).add(_nice(job))
     assert {len(n) for n in nice_of_group_job.values()} == {1}
     assert {n for (group, _), (n,) in nice_of_group_job.items() if group == "shard"} == {100}
