@@ -1,5 +1,8 @@
 """The learning stages end to end on a synthetic features table, and their bad-input errors."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -187,3 +190,10 @@ def test_hydra_apps_and_multirun(tmp_path):
                          cwd=tmp_path, capture_output=True, text=True)
     assert bad.returncode != 0 and "config key 'cluster.object_k' = 1" in bad.stderr
     assert not exp.point(1, 3).dir.exists()
+
+
+def test_only_the_autoencoder_stage_imports_torch():
+    """learn_point, learn_svm and learn_effects import aff.learn.stages: torch would cost each about 1.5 s."""
+    code = "import sys, aff.learn.stages; print('torch' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"

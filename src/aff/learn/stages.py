@@ -29,7 +29,6 @@ from tqdm import tqdm
 
 from aff.config import require
 from aff.data.atomic import write_parquet, write_text
-from aff.learn.autoencoder import AutoencoderEmbedding
 from aff.learn.bayesnet import AffordanceNetwork
 from aff.learn.categories import effect_model, labels, load_model, object_model, save_model, space_model
 from aff.learn.inputs import (
@@ -76,6 +75,9 @@ def learn_effects(features: PathLike, out_dir: PathLike, cluster: Mapping, *, in
 
 def learn_autoencoder(features: PathLike, out_dir: PathLike, ae: Mapping, *, inputs: Mapping) -> None:
     """Reads ``inputs.object_set`` alone (no effects: ``aff.config.STAGES``)."""
+    # torch only here: importing it costs the other learning jobs about 1.3 s each
+    from aff.learn.autoencoder import AutoencoderEmbedding
+
     df = read_features(features)
     n_inputs = n_object_inputs(df, inputs["object_set"])
     require(ae["bottleneck"] < n_inputs, "ae.bottleneck", ae["bottleneck"],
