@@ -12,48 +12,53 @@
 #   AFF_CONSTRAINTS  only with AFF_LOCK empty: pip constraints file; default:
 #                    constraints/this-machine.txt on a machine whose disk holds the CPU torch
 #                    wheel it pins, none elsewhere
-set -euo pipefail
-
 AFF_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 AFF_VENV=${AFF_VENV:-$AFF_ROOT/.venv}
-AFF_LOCK=${AFF_LOCK-$AFF_ROOT/requirements.lock}
-_aff_wheels=${AFF_WHEELS:-/opt/wheels}
-_aff_local_torch=""
-compgen -G "$_aff_wheels/torch-2.13.0+cpu-*.whl" >/dev/null && _aff_local_torch=yes
 
-_aff_mode=ranges
-if [ -n "$AFF_LOCK" ]; then
-    AFF_CONSTRAINTS=""
-    _aff_mode=lock-constraints
-    [ -z "$_aff_local_torch" ] || _aff_mode=lock-exact
-elif [ -z "${AFF_CONSTRAINTS+set}" ]; then
-    AFF_CONSTRAINTS=${_aff_local_torch:+$AFF_ROOT/constraints/this-machine.txt}
-fi
+# The set-up runs in a subshell with strict options of its own: this file is sourced, also into
+# an interactive shell (README, "On a SLURM cluster"), whose options it leaves as they were and
+# which a failed set-up must not close. (Not as the condition of an `if` or an `||`: bash
+# ignores `set -e` there, down into the subshell.)
+(
+    set -euo pipefail
+    AFF_LOCK=${AFF_LOCK-$AFF_ROOT/requirements.lock}
+    _aff_wheels=${AFF_WHEELS:-/opt/wheels}
+    _aff_local_torch=""
+    compgen -G "$_aff_wheels/torch-2.13.0+cpu-*.whl" >/dev/null && _aff_local_torch=yes
 
-_aff_python=${AFF_PYTHON:-$(command -v python3.11 || command -v python3)}
-if ! "$_aff_python" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
-    echo "aff needs Python 3.11 (pybullet wheels stop at 3.11, Snakemake needs >= 3.11);" \
-         "$_aff_python is $("$_aff_python" --version 2>&1). Set AFF_PYTHON to a 3.11 interpreter." >&2
-    exit 1
-fi
+    _aff_mode=ranges
+    if [ -n "$AFF_LOCK" ]; then
+        AFF_CONSTRAINTS=""
+        _aff_mode=lock-constraints
+        [ -z "$_aff_local_torch" ] || _aff_mode=lock-exact
+    elif [ -z "${AFF_CONSTRAINTS+set}" ]; then
+        AFF_CONSTRAINTS=${_aff_local_torch:+$AFF_ROOT/constraints/this-machine.txt}
+    fi
 
-# Reinstall whenever the dependency declarations (pyproject.toml, the lock or the
-# constraints) or the way of installing them change, not on every run.
-_aff_want=$( { echo "$_aff_mode"; cat "$AFF_ROOT/pyproject.toml" ${AFF_LOCK:+"$AFF_LOCK"} \
-    ${AFF_CONSTRAINTS:+"$AFF_CONSTRAINTS"}; } | sha256sum | cut -d' ' -f1)
-_aff_stamp=$AFF_VENV/.aff-installed
-if [ ! -x "$AFF_VENV/bin/python" ] || [ "$(cat "$_aff_stamp" 2>/dev/null)" != "$_aff_want" ]; then
-    echo "aff: setting up the environment in $AFF_VENV ($_aff_mode) ..." >&2
-    [ -x "$AFF_VENV/bin/python" ] || "$_aff_python" -m venv "$AFF_VENV"
-    _aff_pip=("$AFF_VENV/bin/python" -m pip --disable-pip-version-check)
-    rm -f "$_aff_stamp"
-    case $_aff_mode in
-    lock-exact)
-        # Every package at its pinned version and hash (torch from the disk wheel), then aff
-        # itself without touching them, then away with whatever the lock does not list.
-        "${_aff_pip[@]}" install --quiet --require-hashes --no-deps --find-links "$_aff_wheels" -r "$AFF_LOCK"
-        "${_aff_pip[@]}" install --quiet --no-deps --no-build-isolation --no-index -e "$AFF_ROOT[dev]"
-        "$AFF_VENV/bin/python" - "$AFF_LOCK" <<'PY'
+    _aff_python=${AFF_PYTHON:-$(command -v python3.11 || command -v python3)}
+    if ! "$_aff_python" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+        echo "aff needs Python 3.11 (pybullet wheels stop at 3.11, Snakemake needs >= 3.11);" \
+             "$_aff_python is $("$_aff_python" --version 2>&1). Set AFF_PYTHON to a 3.11 interpreter." >&2
+        exit 1
+    fi
+
+    # Reinstall whenever the dependency declarations (pyproject.toml, the lock or the
+    # constraints) or the way of installing them change, not on every run.
+    _aff_want=$( { echo "$_aff_mode"; cat "$AFF_ROOT/pyproject.toml" ${AFF_LOCK:+"$AFF_LOCK"} \
+        ${AFF_CONSTRAINTS:+"$AFF_CONSTRAINTS"}; } | sha256sum | cut -d' ' -f1)
+    _aff_stamp=$AFF_VENV/.aff-installed
+    if [ ! -x "$AFF_VENV/bin/python" ] || [ "$(cat "$_aff_stamp" 2>/dev/null)" != "$_aff_want" ]; then
+        echo "aff: setting up the environment in $AFF_VENV ($_aff_mode) ..." >&2
+        [ -x "$AFF_VENV/bin/python" ] || "$_aff_python" -m venv "$AFF_VENV"
+        _aff_pip=("$AFF_VENV/bin/python" -m pip --disable-pip-version-check)
+        rm -f "$_aff_stamp"
+        case $_aff_mode in
+        lock-exact)
+            # Every package at its pinned version and hash (torch from the disk wheel), then aff
+            # itself without touching them, then away with whatever the lock does not list.
+            "${_aff_pip[@]}" install --quiet --require-hashes --no-deps --find-links "$_aff_wheels" -r "$AFF_LOCK"
+            "${_aff_pip[@]}" install --quiet --no-deps --no-build-isolation --no-index -e "$AFF_ROOT[dev]"
+            "$AFF_VENV/bin/python" - "$AFF_LOCK" <<'PY'
 import re, subprocess, sys
 from importlib.metadata import distributions, requires, version
 from packaging.requirements import Requirement
@@ -78,20 +83,28 @@ if stale or broken.returncode:
           *stale, broken.stdout if broken.returncode else "", file=sys.stderr)
     sys.exit(1)
 PY
-        ;;
-    lock-constraints)
-        # No CPU torch wheel on disk: the lock's versions as constraints, without hashes (the
-        # platform may need other files or extra packages, e.g. torch's CUDA libraries).
-        sed -n 's/^\([A-Za-z0-9][^ =]*==[^ ;\\]*\).*/\1/p' "$AFF_LOCK" | sed 's/^\(torch==[^+]*\)+cpu$/\1/' \
-            > "$AFF_VENV/aff-lock-constraints.txt"
-        "${_aff_pip[@]}" install --quiet -c "$AFF_VENV/aff-lock-constraints.txt" -e "$AFF_ROOT[dev]"
-        ;;
-    ranges)
-        "${_aff_pip[@]}" install --quiet ${AFF_CONSTRAINTS:+-c "$AFF_CONSTRAINTS"} -e "$AFF_ROOT[dev]"
-        ;;
-    esac
-    echo "$_aff_want" > "$_aff_stamp"
+            ;;
+        lock-constraints)
+            # No CPU torch wheel on disk: the lock's versions as constraints, without hashes (the
+            # platform may need other files or extra packages, e.g. torch's CUDA libraries).
+            sed -n 's/^\([A-Za-z0-9][^ =]*==[^ ;\\]*\).*/\1/p' "$AFF_LOCK" | sed 's/^\(torch==[^+]*\)+cpu$/\1/' \
+                > "$AFF_VENV/aff-lock-constraints.txt"
+            "${_aff_pip[@]}" install --quiet -c "$AFF_VENV/aff-lock-constraints.txt" -e "$AFF_ROOT[dev]"
+            ;;
+        ranges)
+            "${_aff_pip[@]}" install --quiet ${AFF_CONSTRAINTS:+-c "$AFF_CONSTRAINTS"} -e "$AFF_ROOT[dev]"
+            ;;
+        esac
+        echo "$_aff_want" > "$_aff_stamp"
+    fi
+)
+_aff_status=$?   # a caller under its own `set -e` has exited already, as it asked
+if [ "$_aff_status" -ne 0 ]; then
+    echo "aff: the environment in $AFF_VENV could not be set up (see above)" >&2
+    unset _aff_status
+    return 1 2>/dev/null || exit 1
 fi
+unset _aff_status
 
 export PATH="$AFF_VENV/bin:$PATH"
 # Matplotlib must never look for a display (headless machines, CI).
