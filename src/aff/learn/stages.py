@@ -75,7 +75,7 @@ def learn_effects(features: PathLike, out_dir: PathLike, cluster: Mapping, *, in
 
 def learn_autoencoder(features: PathLike, out_dir: PathLike, ae: Mapping, *, inputs: Mapping) -> None:
     """Reads ``inputs.object_set`` alone (no effects: ``aff.config.STAGES``)."""
-    # torch only here: importing it costs the other learning jobs about 1.3 s each
+    # torch only here: importing it would cost the other learning jobs about 1.5 s each
     from aff.learn.autoencoder import AutoencoderEmbedding
 
     df = read_features(features)
