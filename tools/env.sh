@@ -98,13 +98,10 @@ PY
         echo "$_aff_want" > "$_aff_stamp"
     fi
 )
-_aff_status=$?   # a caller under its own `set -e` has exited already, as it asked
-if [ "$_aff_status" -ne 0 ]; then
+if [ $? -ne 0 ]; then   # a caller under its own `set -e` has exited already, as it asked
     echo "aff: the environment in $AFF_VENV could not be set up (see above)" >&2
-    unset _aff_status
     return 1 2>/dev/null || exit 1
 fi
-unset _aff_status
 
 export PATH="$AFF_VENV/bin:$PATH"
 # Matplotlib must never look for a display (headless machines, CI).
