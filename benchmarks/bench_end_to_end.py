@@ -1,0 +1,81 @@
+"""The whole pipeline, an older tree against this one, in the same run: wall times and their ratio.
+
+Issue 15 asks for the paper experiment end to end against the code it was filed on, as a ratio,
+since these machines' speed drifts by tens of percent within an hour. Each run starts from an
+empty folder (``snakemake --directory``) with ``-j2``, the tree's own Snakefile and ``src`` (on
+``PYTHONPATH``) and its own MLflow store; the runs alternate in the order given, by default
+old, new, old, so that a drift of the machine over the hour weighs on both trees alike. Make
+the old tree with ``git worktree add /tmp/e2e-oldsrc d433b25``, then
+
+    .venv/bin/python benchmarks/bench_end_to_end.py /tmp/e2e-oldsrc [--order old,new,old]
+        [--experiment paper] [--scratch /tmp/e2e]
+
+Prints, per run, its start, Snakemake's wall time, the seconds of all jobs and of the simulate
+jobs (``bench_pipeline.stage_times``), and the ratio of this tree's mean wall time to the old
+tree's. The runs' folders stay in ``--scratch`` for ``bench_pipeline.py --directory``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from bench_pipeline import last_run_wall_time, stage_times
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_pipeline(tree: Path, folder: Path, experiment: str) -> dict:
+    """One run of ``tree``'s workflow from the empty ``folder``; raises if Snakemake fails."""
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir(parents=True)
+    env = {**os.environ, "PYTHONPATH": str(tree / "src"), "MLFLOW_TRACKING_URI": f"sqlite:///{folder}/mlflow.db"}
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(tree / "workflow" / "Snakefile"), "--directory", str(folder),
+           "-j2", "--config", f"experiment={experiment}"]
+    started = datetime.now()
+    t0 = time.perf_counter()
+    with open(folder.with_suffix(".log"), "w") as log:
+        done = subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+    elapsed = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise SystemExit(f"{tree}: the pipeline failed (exit {done.returncode}); see {folder.with_suffix('.log')}")
+    stages = stage_times(folder / "results" / experiment / "benchmarks")
+    logged = last_run_wall_time(folder / ".snakemake" / "log", experiment)
+    return {"start": started.strftime("%H:%M:%S"), "wall_s": logged[1] if logged else elapsed,
+            "jobs_s": float(stages["total_s"].sum()), "simulate_s": float(stages.loc["simulate", "total_s"])}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("old_tree", type=Path, help="a checkout of the code to compare with (git worktree)")
+    parser.add_argument("--order", default="old,new,old", help="the runs, in order: old and new, comma-separated")
+    parser.add_argument("--experiment", default="paper")
+    parser.add_argument("--scratch", type=Path, default=Path("/tmp/e2e"))
+    args = parser.parse_args()
+    trees = {"old": args.old_tree.resolve(), "new": ROOT}
+    order = args.order.split(",")
+    if not set(order) <= set(trees) or not {"old", "new"} <= set(order):
+        raise SystemExit(f"--order {args.order}: expected runs named old and new, each at least once")
+    if not (trees["old"] / "workflow" / "Snakefile").is_file() or not (trees["old"] / "src" / "aff").is_dir():
+        raise SystemExit(f"{args.old_tree}: no workflow/Snakefile and src/aff there "
+                         f"(make it with git worktree add {args.old_tree} d433b25)")
+    runs = []
+    for i, name in enumerate(order, 1):
+        result = run_pipeline(trees[name], args.scratch / f"{i}-{name}", args.experiment)
+        runs.append((name, result))
+        print(f"run {i} {name}, from {result['start']}: {result['wall_s']:,.0f} s wall, {result['jobs_s']:,.0f} s of "
+              f"jobs, simulate {result['simulate_s']:,.0f} s", flush=True)
+    mean = {name: statistics.mean(r["wall_s"] for n, r in runs if n == name) for name in trees}
+    print(f"\nmean wall: old {mean['old']:,.0f} s ({mean['old'] / 60:.1f} min), new {mean['new']:,.0f} s "
+          f"({mean['new'] / 60:.1f} min); ratio new / old {mean['new'] / mean['old']:.3f}")
+
+
+if __name__ == "__main__":
+    main()
