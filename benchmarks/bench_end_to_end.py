@@ -36,7 +36,9 @@ def run_pipeline(tree: Path, folder: Path, experiment: str) -> dict:
     """One run of ``tree``'s workflow from the empty ``folder``; raises if Snakemake fails."""
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
-    env = {**os.environ, "PYTHONPATH": str(tree / "src"), "MLFLOW_TRACKING_URI": f"sqlite:///{folder}/mlflow.db"}
+    # the jobs' commands call `python`: this interpreter's, whatever PATH the caller has
+    env = {**os.environ, "PYTHONPATH": str(tree / "src"), "MLFLOW_TRACKING_URI": f"sqlite:///{folder}/mlflow.db",
+           "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
     cmd = [sys.executable, "-m", "snakemake", "-s", str(tree / "workflow" / "Snakefile"), "--directory", str(folder),
            "-j2", "--config", f"experiment={experiment}"]
     started = datetime.now()
