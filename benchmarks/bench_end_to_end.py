@@ -3,7 +3,8 @@
 Issue 15 asks for the paper experiment end to end against the code it was filed on, as a ratio,
 since these machines' speed drifts by tens of percent within an hour. Each run starts from an
 empty folder (``snakemake --directory``) with ``-j2``, the tree's own Snakefile and ``src`` (on
-``PYTHONPATH``) and its own MLflow store; the runs alternate in the order given, by default
+``PYTHONPATH``) and its own MLflow store (``bench_slurm.run``), its log in the folder's
+``.snakemake/log``; the runs alternate in the order given, by default
 old, new, old, so that a drift of the machine over the hour weighs on both trees alike. Make
 the old tree with ``git worktree add /tmp/e2e-oldsrc d433b25``, then
 
@@ -18,39 +19,27 @@ tree's. The runs' folders stay in ``--scratch`` for ``bench_pipeline.py --direct
 from __future__ import annotations
 
 import argparse
-import os
 import shutil
 import statistics
-import subprocess
-import sys
-import time
 from datetime import datetime
 from pathlib import Path
 
 from bench_pipeline import last_run_wall_time, stage_times
+from bench_slurm import run
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def run_pipeline(tree: Path, folder: Path, experiment: str) -> dict:
-    """One run of ``tree``'s workflow from the empty ``folder``; raises if Snakemake fails."""
+    """One run of ``tree``'s workflow from the empty ``folder`` (``bench_slurm.run``, which
+    stops at a failure); its wall time as Snakemake logged it, as ``bench_pipeline.py`` reads it."""
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
-    # the jobs' commands call `python`: this interpreter's, whatever PATH the caller has
-    env = {**os.environ, "PYTHONPATH": str(tree / "src"), "MLFLOW_TRACKING_URI": f"sqlite:///{folder}/mlflow.db",
-           "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
-    cmd = [sys.executable, "-m", "snakemake", "-s", str(tree / "workflow" / "Snakefile"), "--directory", str(folder),
-           "-j2", "--config", f"experiment={experiment}"]
     started = datetime.now()
-    t0 = time.perf_counter()
-    with open(folder.with_suffix(".log"), "w") as log:
-        done = subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
-    elapsed = time.perf_counter() - t0
-    if done.returncode != 0:
-        raise SystemExit(f"{tree}: the pipeline failed (exit {done.returncode}); see {folder.with_suffix('.log')}")
+    run(folder, "-j2", experiment=experiment, tree=tree)
     stages = stage_times(folder / "results" / experiment / "benchmarks")
-    logged = last_run_wall_time(folder / ".snakemake" / "log", experiment)
-    return {"start": started.strftime("%H:%M:%S"), "wall_s": logged[1] if logged else elapsed,
+    _, wall = last_run_wall_time(folder / ".snakemake" / "log", experiment)
+    return {"start": started.strftime("%H:%M:%S"), "wall_s": wall,
             "jobs_s": float(stages["total_s"].sum()), "simulate_s": float(stages.loc["simulate", "total_s"])}
 
 

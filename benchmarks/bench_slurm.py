@@ -38,7 +38,6 @@ import pandas as pd
 from aff import preflight
 
 ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "workflow" / "Snakefile")]
 _STAMP = r"\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]"
 
 
@@ -46,11 +45,16 @@ def _time(stamp: str) -> datetime:
     return datetime.strptime(" ".join(stamp.split()), "%a %b %d %H:%M:%S %Y")
 
 
-def run(workdir: Path, *args: str, experiment: str) -> float:
-    """Wall seconds of one Snakemake run of ``experiment`` in ``workdir`` (a fresh folder)."""
-    env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{workdir / 'mlflow.db'}"}
+def run(workdir: Path, *args: str, experiment: str, tree: Path = ROOT) -> float:
+    """Wall seconds of one Snakemake run of ``experiment`` in ``workdir`` (a fresh folder), with
+    the Snakefile and ``src`` of ``tree`` (another checkout: ``bench_end_to_end.py``)."""
+    env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{workdir / 'mlflow.db'}",
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(tree / "src"), os.environ.get("PYTHONPATH")])),
+           # the jobs' commands call `python`: this interpreter's, whatever PATH the caller has
+           "PATH": os.pathsep.join(filter(None, [str(Path(sys.executable).parent), os.environ.get("PATH")]))}
+    snakemake = [sys.executable, "-m", "snakemake", "-s", str(tree / "workflow" / "Snakefile")]
     start = time.monotonic()
-    done = subprocess.run([*SNAKEMAKE, "--directory", str(workdir), *args, "--config", f"experiment={experiment}"],
+    done = subprocess.run([*snakemake, "--directory", str(workdir), *args, "--config", f"experiment={experiment}"],
                           env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - start
     if done.returncode != 0:
