@@ -25,10 +25,11 @@ TARGET = (0.02, 0.0, 0.0)
 
 
 def perception_params(**changes) -> PerceptionParams:
-    """The configured perception parameters (aff.schema's defaults), with ``changes``."""
+    """The configured perception parameters (aff.schema's defaults), with ``changes`` (read from
+    the process's one composition of the smoke experiment: a composition takes 0.15 s)."""
     import aff.config
 
-    return replace(PerceptionParams.from_config(aff.config.compose("smoke").perception), **changes)
+    return replace(PerceptionParams.from_config(aff.config.composed("smoke").perception), **changes)
 
 
 def look_at_camera(eye=EYE, target=TARGET, width: int = 176, height: int = 144,

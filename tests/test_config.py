@@ -12,7 +12,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 import aff.config
 from aff import schema
-from aff.config import CONF_DIR, ConfigError, compose, stage_hash, validate
+from aff.config import CONF_DIR, ConfigError, compose, composed, stage_hash, validate
 
 EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
 
@@ -149,11 +149,12 @@ def test_null_means_all_training_rows_and_every_shard():
 
 
 def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():
-    base = compose("smoke")
+    # the Snakefile's way: read-only compositions, each resolved once for all its stages' hashes
+    base = composed("smoke")
     base_hash = {s: stage_hash(base, s) for s in aff.config.STAGES}
 
     def changed(*overrides):
-        other = compose("smoke", list(overrides))
+        other = composed("smoke", overrides)
         return {s for s in aff.config.STAGES if base_hash[s] != stage_hash(other, s)}
 
     assert changed("sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001") == set()
@@ -180,10 +181,10 @@ def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():
 
 
 def test_a_dataset_stage_hash_covers_its_contract():
-    base = compose("smoke", ["dataset=icub_hand_posture"])
+    base = composed("smoke", ("dataset=icub_hand_posture",))
 
     def changed(*overrides):
-        other = compose("smoke", ["dataset=icub_hand_posture", *overrides])
+        other = composed("smoke", ("dataset=icub_hand_posture", *overrides))
         return {s for s in aff.config.STAGES if s.endswith("dataset") or s == "dataset_fold"
                 if stage_hash(base, s) != stage_hash(other, s)}
 
