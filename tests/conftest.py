@@ -40,10 +40,35 @@ def _mlflow_store(tmp_path, monkeypatch):
 
 
 @pytest.fixture(scope="session")
-def smoke(tmp_path_factory):
+def smoke(request, tmp_path_factory):
     """(folder, environment) of ``snakemake -j2 --config experiment=smoke``, interrupted mid-way
     and resumed (``smoke_run.resumed_smoke_run``): read by the pipeline tests, and the local
-    reference of the SLURM run. Read it, never change it (``smoke_copy`` is a private copy)."""
+    reference of the SLURM run. Read it, never change it (``smoke_copy`` is a private copy).
+
+    When this session runs the scale-out tests (in this worker: they share the ``smoke`` group),
+    the SLURM run starts first (``slurm_smoke``), so that it runs beside this one and the
+    pipeline tests instead of after them."""
     from smoke_run import resumed_smoke_run
 
+    if any(item.get_closest_marker("scaleout") for item in request.session.items):
+        request.getfixturevalue("slurm_smoke")
     return resumed_smoke_run(tmp_path_factory.mktemp("pipeline"))
+
+
+@pytest.fixture(scope="session")
+def slurm_smoke(tmp_path_factory):
+    """The smoke experiment through the SLURM profile with every run on the tracking server,
+    running in the background (``smoke_run.SlurmRun``); None where SLURM or the server does not
+    answer (the scale-out tests then skip with the reason). Killed at the end of the session if
+    it still runs."""
+    from smoke_run import slurm_unavailable, start_slurm_smoke_run, tracking_server
+
+    server, _ = tracking_server()
+    if server is None or slurm_unavailable():
+        yield None
+        return
+    run = start_slurm_smoke_run(tmp_path_factory.mktemp("slurm") / "work", server)
+    try:
+        yield run
+    finally:
+        run.stop()

@@ -1,5 +1,6 @@
 """The smoke experiment through Snakemake as the README runs it, shared by the tests that read
-a whole run: the pipeline tests and the SLURM tests, whose reference is this same local run."""
+a whole run: the pipeline tests and the SLURM tests, whose reference is this same local run;
+and the same experiment through the SLURM profile, which runs beside it in the background."""
 
 from __future__ import annotations
 
@@ -8,12 +9,16 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
-from aff import paths
+from aff import paths, preflight
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "workflow" / "Snakefile")]
+SLURM_PROFILE = ROOT / "workflow" / "profiles" / "slurm"
+# The smoke experiment took 5 to 7.5 min on SLURM here, on 2 cores shared with other work (README).
+SLURM_RUN_TIMEOUT_S = 1800
 
 SMOKE = ("-j2", "--config", "experiment=smoke")  # README: bash tools/run-pipeline.sh --config experiment=smoke
 
@@ -64,3 +69,69 @@ def resumed_smoke_run(work: Path) -> tuple[Path, dict[str, str]]:
     assert done.returncode == 0, done.stderr[-4000:]
     assert (work / "results/smoke/planning/planning.md").is_file()  # the plan job's last output
     return work, env
+
+
+def slurm_unavailable() -> str | None:
+    """Why the SLURM tests cannot run here (no controller answers), or None."""
+    try:
+        preflight.check_slurm(timeout=15)
+    except preflight.PreflightError as exc:
+        return f"SLURM tests skipped: {exc}"
+    return None
+
+
+def tracking_server() -> tuple[str | None, str | None]:
+    """(the tracking server's URI from AFF_TRACKING_SERVER, which ``tools/mlflow-server.sh``
+    prints, None) when it answers; otherwise (None, why the tests that need it cannot run)."""
+    uri = os.environ.get("AFF_TRACKING_SERVER")
+    if not uri:
+        return None, ("tracking server tests skipped: AFF_TRACKING_SERVER is not set "
+                      "(bash tools/mlflow-server.sh start prints the line to export)")
+    try:
+        preflight.check_tracking_server(uri)
+    except preflight.PreflightError as exc:
+        return None, f"tracking server tests skipped: {exc}"
+    return uri, None
+
+
+@dataclass
+class SlurmRun:
+    """The smoke experiment through the SLURM profile, every run tracked on ``server``, started
+    in the background under ``timeout -k`` (the plugin ignores SIGTERM while it waits for a
+    status it never gets, so a hang must end in a kill)."""
+
+    work: Path
+    server: str
+    began_ms: int  # when it was started: the server's runs of this run start later
+    process: subprocess.Popen
+    log: Path
+
+    def finished(self) -> Path:
+        """Its folder, once it has finished; fails the test if it failed or timed out."""
+        code = self.process.wait()
+        out = self.log.read_text()
+        assert code not in (124, 137), f"timed out after {SLURM_RUN_TIMEOUT_S} s:\n{out[-4000:]}"
+        assert code == 0, out[-4000:]
+        return self.work
+
+    def stop(self) -> None:
+        """Kill it if it still runs (the suite ended, or failed, before reading it)."""
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait()
+
+
+def start_slurm_smoke_run(work: Path, server: str) -> SlurmRun:
+    """``snakemake --workflow-profile workflow/profiles/slurm --config experiment=smoke
+    overrides=[tracking=server]`` in ``work``, without waiting for it. Its jobs spend most of
+    their time in SLURM's start-ups and status polls, so it overlaps well with the local run."""
+    work.mkdir(parents=True, exist_ok=True)
+    log = work.parent / f"{work.name}.log"
+    began = int(time.time() * 1000)
+    with open(log, "w") as out:
+        process = subprocess.Popen(
+            ["timeout", "-k", "15", str(SLURM_RUN_TIMEOUT_S), *SNAKEMAKE, "--directory", str(work),
+             "--workflow-profile", str(SLURM_PROFILE), "--config", "experiment=smoke", "overrides=[tracking=server]"],
+            env={**os.environ, "AFF_TRACKING_SERVER": server}, stdout=out, stderr=subprocess.STDOUT,
+            start_new_session=True)
+    return SlurmRun(work, server, began, process, log)

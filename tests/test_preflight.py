@@ -110,9 +110,12 @@ def _run(workdir: Path, *args: str, env: dict) -> subprocess.CompletedProcess:
 
 @pytest.mark.slow
 def test_slurm_profile_without_an_answering_controller_submits_nothing(tmp_path):
-    dead = tmp_path / "slurm.conf"  # a controller on a port nobody listens on
+    # a controller on a port nobody listens on; each SLURM client retries a refused connection
+    # for MessageTimeout (10 s by default, 36 s for this test): 1 s makes them give up at once
+    dead = tmp_path / "slurm.conf"
     dead.write_text(f"ClusterName=dead\nSlurmctldHost=localhost(127.0.0.1)\nSlurmctldPort={_closed_port()}\n"
-                    "AuthType=auth/munge\nNodeName=localhost CPUs=1\nPartitionName=local Nodes=localhost Default=YES\n")
+                    "MessageTimeout=1\nAuthType=auth/munge\nNodeName=localhost CPUs=1\n"
+                    "PartitionName=local Nodes=localhost Default=YES\n")
     bin_dir = tmp_path / "bin"
     submitted = tmp_path / "submitted"
     _command(bin_dir, "sbatch", f'echo "$@" >> {submitted}; echo 1')

@@ -22,58 +22,38 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from aff import paths, preflight, track
-
-ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "workflow" / "Snakefile")]
-SLURM_PROFILE = ROOT / "workflow" / "profiles" / "slurm"
-# The smoke experiment took 5 to 7.5 min on SLURM here, on 2 cores shared with other work (README).
-RUN_TIMEOUT_S = 1800
+from aff import paths, track
+from smoke_run import SLURM_PROFILE, slurm_unavailable, tracking_server
 
 pytestmark = [pytest.mark.slow, pytest.mark.scaleout, pytest.mark.xdist_group("smoke")]  # beside the smoke run
 
 
 @pytest.fixture(scope="module")
 def slurm():
-    try:
-        preflight.check_slurm(timeout=15)
-    except preflight.PreflightError as exc:
-        pytest.skip(f"SLURM tests skipped: {exc}")
+    reason = slurm_unavailable()
+    if reason:
+        pytest.skip(reason)
 
 
 @pytest.fixture(scope="module")
 def server():
     """The tracking server's URI, from AFF_TRACKING_SERVER (tools/mlflow-server.sh prints it)."""
-    uri = os.environ.get("AFF_TRACKING_SERVER")
-    if not uri:
-        pytest.skip("tracking server tests skipped: AFF_TRACKING_SERVER is not set "
-                    "(bash tools/mlflow-server.sh start prints the line to export)")
-    try:
-        preflight.check_tracking_server(uri)
-    except preflight.PreflightError as exc:
-        pytest.skip(f"tracking server tests skipped: {exc}")
+    uri, reason = tracking_server()
+    if uri is None:
+        pytest.skip(reason)
     return uri
 
 
-def snakemake(workdir: Path, *args: str, env: dict, timeout_s: int = RUN_TIMEOUT_S) -> subprocess.CompletedProcess:
-    done = subprocess.run(["timeout", "-k", "15", str(timeout_s), *SNAKEMAKE, "--directory", str(workdir), *args],
-                          env=env, capture_output=True, text=True)
-    assert done.returncode not in (124, 137), f"timed out after {timeout_s} s:\n{done.stderr[-4000:]}"
-    return done
-
-
 @pytest.fixture(scope="module")
-def runs(slurm, server, smoke, tmp_path_factory):
+def runs(slurm, server, slurm_smoke, request):
     """(SLURM run's folder, local run's folder, the local run's SQLite URI, when the SLURM run
     began): one configuration, the SLURM run tracked on the server; the local one is the suite's
-    ``-j2`` smoke run (conftest.py), tracked in SQLite."""
-    local, local_env = smoke
-    remote = tmp_path_factory.mktemp("slurm")
-    began = int(time.time() * 1000)
-    done = snakemake(remote, "--workflow-profile", str(SLURM_PROFILE), "--config", "experiment=smoke",
-                     "overrides=[tracking=server]", env={**os.environ, "AFF_TRACKING_SERVER": server})
-    assert done.returncode == 0, done.stderr[-4000:]
-    return remote, local, local_env["MLFLOW_TRACKING_URI"], began
+    ``-j2`` smoke run (conftest.py), tracked in SQLite. The SLURM run was started beside the
+    local one (conftest.py, ``slurm_smoke``) and is waited for here. (The session's smoke run is
+    asked for only now: as an argument, pytest would make it before the checks that may skip.)"""
+    local, local_env = request.getfixturevalue("smoke")
+    assert slurm_smoke is not None and slurm_smoke.server == server, "SLURM and the server answered only now"
+    return slurm_smoke.finished(), local, local_env["MLFLOW_TRACKING_URI"], slurm_smoke.began_ms
 
 
 def _main_log(workdir: Path) -> str:
