@@ -15,14 +15,11 @@ import time
 
 import numpy as np
 import pandas as pd
+import plan_point
 
-from aff import variants
-from aff.config import compose, validate
 from aff.data.shards import ACTIONS
 from aff.learn.inputs import action_index, train_mask
-from aff.paths import ExperimentPaths
 from aff.plan.forest import FlatForest
-from aff.plan.learned import load_plan_point
 from aff.plan.model import boosted_trees
 
 BATCHES = (1, 5, 20, 100)
@@ -36,11 +33,7 @@ def _ms_per_call(predict, states: np.ndarray, calls: int = 30) -> float:
 
 
 def main(argv: list[str]) -> None:
-    experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
-    overrides = [a for a in argv if not a.startswith("experiment=")]
-    cfg = validate(compose(experiment, overrides))
-    exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
-    point = load_plan_point(exp, cfg)
+    cfg, _, point = plan_point.from_argv(argv)
     df = point.features
     starts = point.starts()
     train = train_mask(df)

@@ -21,14 +21,11 @@ import sys
 
 import numpy as np
 import pandas as pd
+import plan_point
 from sklearn.metrics import log_loss
 
-from aff import variants
-from aff.config import compose, validate
 from aff.data.shards import ACTIONS
 from aff.learn.inputs import action_index, train_mask
-from aff.paths import ExperimentPaths
-from aff.plan.learned import load_plan_point
 from aff.plan.model import BoostedProba, Local
 
 
@@ -39,12 +36,8 @@ def _local(model) -> Local:
 
 
 def main(argv: list[str]) -> None:
-    experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
-    overrides = [a for a in argv if not a.startswith("experiment=")]
-    cfg = validate(compose(experiment, overrides))
+    cfg, _, point = plan_point.from_argv(argv)
     plan = cfg.plan
-    exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
-    point = load_plan_point(exp, cfg)
     local = _local(point.one_step("particles", plan).network_model)
     df, labels = point.features, point.effect_labels
     starts = point.starts()

@@ -24,14 +24,11 @@ import sys
 
 import numpy as np
 import pandas as pd
+import plan_point
 
-from aff import variants
-from aff.config import compose, validate
 from aff.data.shards import ACTIONS, read_shard
 from aff.learn.inputs import action_index, train_mask
-from aff.paths import ExperimentPaths
 from aff.plan.goals import make_goals
-from aff.plan.learned import load_plan_point
 
 BANDS = [0, 5, 10, 15, 20, 30, 45, 60, 70, 76, 80, 85, 90]  # degrees of yaw, modulo 90
 FAILS_FROM = 76  # beyond it a lift from a fresh drop holds in a few per cent (the table printed here)
@@ -51,11 +48,7 @@ def _nearest(states: np.ndarray, train: np.ndarray) -> np.ndarray:
 
 
 def main(argv: list[str]) -> None:
-    experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
-    overrides = [a for a in argv if not a.startswith("experiment=")]
-    cfg = validate(compose(experiment, overrides))
-    exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
-    point = load_plan_point(exp, cfg)
+    cfg, exp, point = plan_point.from_argv(argv)
     model = point.one_step("boosted", cfg.plan).network_model
     df = point.features
     poses = pd.concat([read_shard(path, columns=["interaction_id", "object_type", "pose_before", "pose_after"])[0]
