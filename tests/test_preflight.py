@@ -110,8 +110,8 @@ def _run(workdir: Path, *args: str, env: dict) -> subprocess.CompletedProcess:
 
 @pytest.mark.slow
 def test_slurm_profile_without_an_answering_controller_submits_nothing(tmp_path):
-    # a controller on a port nobody listens on; each SLURM client retries a refused connection
-    # for MessageTimeout (10 s by default, 36 s for this test): 1 s makes them give up at once
+    # a controller on a port nobody listens on; a SLURM client retries a refused connection for
+    # MessageTimeout (10 s by default; sinfo gave up after 9 s, this test took 36 s): at 1 s at once
     dead = tmp_path / "slurm.conf"
     dead.write_text(f"ClusterName=dead\nSlurmctldHost=localhost(127.0.0.1)\nSlurmctldPort={_closed_port()}\n"
                     "MessageTimeout=1\nAuthType=auth/munge\nNodeName=localhost CPUs=1\n"
