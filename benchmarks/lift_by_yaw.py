@@ -35,7 +35,8 @@ FAILS_FROM = 76  # beyond it a lift from a fresh drop holds in a few per cent (t
 
 
 def _yaw(quaternions: np.ndarray) -> np.ndarray:
-    """Yaw in degrees, modulo 90, of (x, y, z, w) quaternions of an object resting on a face."""
+    """Yaw in degrees, modulo 90, of (x, y, z, w) quaternions of turns about the vertical (a box
+    stands on its base: the simulator drops it so; a small tilt after an action is neglected)."""
     return np.degrees(2 * np.arctan2(quaternions[:, 2], quaternions[:, 3])) % 90
 
 
