@@ -13,17 +13,13 @@ import os
 import socket
 import stat
 import subprocess
-import sys
 import threading
 from pathlib import Path
 
 import pytest
 
 from aff import preflight
-
-ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "workflow" / "Snakefile")]
-SLURM_PROFILE = ROOT / "workflow" / "profiles" / "slurm"
+from smoke_run import SLURM_PROFILE, SNAKEMAKE
 
 
 def _closed_port() -> int:

@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 import yaml
 
 from dry_run import dry_run_jobs
-
-PROFILE = Path(__file__).resolve().parents[1] / "workflow" / "profiles" / "slurm"
+from smoke_run import SLURM_PROFILE
 
 
 def _chain(job) -> tuple:
@@ -52,7 +49,7 @@ def test_on_slurm_the_plan_jobs_inputs_and_their_group_jobs_go_first():
     assert {(job.rule, _chain(job)) for job in jobs if _nice(job) == 0} == {
         ("learn_effects", ()), ("learn_svm", ()), ("oracle", ()), ("plan", ()),
         ("learn_autoencoder", (("bottleneck", str(b)),)), ("learn_point", point), ("evaluate_point", point)}
-    groups = dict(g.split("=") for g in yaml.safe_load((PROFILE / "config.yaml").read_text())["groups"])
+    groups = dict(g.split("=") for g in yaml.safe_load((SLURM_PROFILE / "config.yaml").read_text())["groups"])
     nice_of_group_job: dict[tuple, set[int]] = {}
     for job in jobs:
         if job.rule in groups:
