@@ -14,7 +14,6 @@ import signal
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 import urllib.error
 import urllib.request
@@ -129,11 +128,13 @@ def _wait_for(driver, *texts: str) -> str:
 
 
 @pytest.fixture()
-def browser():
+def browser(tmp_path):
     if not (CHROMIUM.exists() and CHROMEDRIVER.exists()):
         pytest.skip("headless Chromium check skipped: /usr/bin/chromium or /usr/bin/chromedriver missing "
                     "(apt-get install chromium chromium-driver)")
-    driver = _browser()
+    # its profile in the test's tmp_path, which pytest prunes (it keeps the last three runs'),
+    # not in a new folder of /tmp per test that nothing removes
+    driver = _browser(tmp_path / "chromium-profile")
     driver.set_page_load_timeout(PAGE_SECONDS)
     try:
         yield driver
@@ -141,7 +142,7 @@ def browser():
         driver.quit()
 
 
-def _browser():
+def _browser(profile: Path):
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
@@ -149,7 +150,7 @@ def _browser():
     options.binary_location = str(CHROMIUM)
     for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 "--window-size=1400,1000", f"--user-data-dir={tempfile.mkdtemp(prefix='chromium-')}"):
+                 "--window-size=1400,1000", f"--user-data-dir={profile}"):
         options.add_argument(flag)
     return webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=options)
 

@@ -147,3 +147,22 @@ def test_sleeping_changes_outcomes_by_solver_noise_only(monkeypatch):
     apart = [np.linalg.norm(n[1] - a[1]) for n, a in zip(new, awake)]
     assert np.mean(moved) > 0.03                 # the actions did move the objects
     assert np.max(apart) < 0.01 and np.mean(apart) < 0.004
+
+
+def test_the_client_keeps_its_callables_each_bound_to_its_own_simulation():
+    import pybullet
+
+    from aff.sim.world import _Client
+
+    a, b = _Client(connection_mode=pybullet.DIRECT), _Client(connection_mode=pybullet.DIRECT)
+    try:
+        for client, n in ((a, 2), (b, 1)):
+            for _ in range(n):
+                client.createMultiBody(1.0, client.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.05))
+        assert a.createMultiBody is a.createMultiBody   # kept, not made anew
+        assert (a.getNumBodies(), b.getNumBodies()) == (2, 1)
+        assert (a.getNumBodies(), b.getNumBodies()) == (2, 1)   # the kept ones, still each its own
+    finally:
+        a.disconnect()
+        b.disconnect()
+    assert a._client == b._client == -1   # disconnect still marks the client closed

@@ -52,6 +52,23 @@ class Snapshot:
     holding: bool
 
 
+class _Client(bullet_client.BulletClient):
+    """A ``BulletClient`` that keeps the callables it makes.
+
+    ``BulletClient`` looks every call up anew (``getattr`` on pybullet, an ``inspect`` check, a
+    new ``functools.partial`` with the client id): 1.3 us of the 3 us that a call of
+    ``getBasePositionAndOrientation`` takes, and an interaction makes about 220 look-ups
+    besides its physics steps, some 1 % of its time. The first look-up of a name is kept on
+    the instance, so later ones are plain attribute reads; the calls made are the same.
+    """
+
+    def __getattr__(self, name):
+        attribute = super().__getattr__(name)
+        if name != "disconnect":   # its look-up marks the client as closed, so it stays a look-up
+            self.__dict__[name] = attribute
+        return attribute
+
+
 class Scene:
     def __init__(self, sim_cfg, branching: bool = False):
         """``sim_cfg``: the ``sim`` config section (DictConfig or plain dict). ``branching``: the
@@ -62,9 +79,8 @@ class Scene:
         self.params = cfg["actions_params"]
         self._settle = cfg["settle"]
         self._workspace = cfg["workspace"]
-        bc = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        bc = _Client(connection_mode=pybullet.DIRECT)
         self.bc = bc
-        self._step_simulation = bc.stepSimulation   # the client builds a new callable per look-up
         phys = cfg["physics"]
         bc.setPhysicsEngineParameter(fixedTimeStep=phys["time_step"],
                                      numSolverIterations=phys["solver_iterations"],
@@ -162,7 +178,7 @@ class Scene:
 
     # ---- used by the actions -------------------------------------------------------------
     def step(self) -> None:
-        self._step_simulation()
+        self.bc.stepSimulation()
 
     def retract_arm(self) -> None:
         """Fold the arm out of the camera's view (tests check that no pixel then sees it)."""
@@ -177,8 +193,8 @@ class Scene:
         s = self._settle
         max_steps = round(s["max_time"] / self.robot.dt)
         lin_tol, ang_tol, fallen_z = s["linear_velocity_tol"], s["angular_velocity_tol"], s["fallen_z"]
-        # this loop runs a hundred steps per interaction: look the client's calls up once,
-        # and norms of 3-vectors are cheaper in math than in numpy
+        # this loop runs a hundred steps per interaction: local names for the calls, and
+        # norms of 3-vectors are cheaper in math than in numpy
         step, velocity, pose = self.step, self.bc.getBaseVelocity, self.bc.getBasePositionAndOrientation
         still = 0
         for n in range(max_steps):
