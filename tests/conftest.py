@@ -11,12 +11,19 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 
 def pytest_collection_modifyitems(items):
-    """Under ``--dist loadgroup`` (pyproject.toml) a module's tests run in one worker, so its
-    module-scoped fixtures are built once; a module marked ``xdist_group("smoke")`` runs in the
-    worker that holds the session's smoke run (``smoke`` below)."""
+    """Under ``--dist loadgroup`` (pyproject.toml) the tests of a module with module-scoped
+    fixtures run in one worker, so those fixtures are built once; the other modules' tests go
+    to whichever worker is free, which keeps the workers' loads even. A module marked
+    ``xdist_group("smoke")`` runs in the worker that holds the session's smoke run (``smoke`` below)."""
+    shared = {item.module.__name__ for item in items if _uses_module_fixtures(item)}
     for item in items:
-        if item.get_closest_marker("xdist_group") is None:
+        if item.get_closest_marker("xdist_group") is None and item.module.__name__ in shared:
             item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+
+
+def _uses_module_fixtures(item) -> bool:
+    return any(d.scope in ("module", "class", "package")
+               for defs in item._fixtureinfo.name2fixturedefs.values() for d in defs)
 
 
 def _sqlite_uri(folder) -> str:
