@@ -22,6 +22,7 @@ def pytest_collection_modifyitems(items):
 
 
 def _uses_module_fixtures(item) -> bool:
+    # pytest keeps a test's fixture definitions, with their scopes, only in this attribute
     return any(d.scope in ("module", "class", "package")
                for defs in item._fixtureinfo.name2fixturedefs.values() for d in defs)
 

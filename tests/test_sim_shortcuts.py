@@ -1,4 +1,4 @@
-"""The simulator's two shortcuts change nothing they should not (issue 15):
+"""The simulator's shortcuts change nothing they should not (issue 15):
 
 * the camera draws the table once and composites it with each render of the window the
   object may cover: the range image must be one render of the whole scene's (the same
@@ -6,16 +6,18 @@
   bit differently);
 * the parked arm sleeps: it must still be an obstacle, wake for the next action, and
   leave the outcomes of interactions as they are with an arm kept awake (up to the
-  solver noise a changed warm start brings)."""
+  solver noise a changed warm start brings);
+* the PyBullet client keeps the callables it makes: each stays bound to its own simulation."""
 
 import numpy as np
+import pybullet
 import pytest
 
 from aff.config import compose
 from aff.sim import robot as robot_module
 from aff.sim.camera import RangeCamera
 from aff.sim.objects import SPECS, create_body
-from aff.sim.world import Scene
+from aff.sim.world import Scene, _Client
 
 pytestmark = pytest.mark.slow  # runs PyBullet
 
@@ -150,10 +152,6 @@ def test_sleeping_changes_outcomes_by_solver_noise_only(monkeypatch):
 
 
 def test_the_client_keeps_its_callables_each_bound_to_its_own_simulation():
-    import pybullet
-
-    from aff.sim.world import _Client
-
     a, b = _Client(connection_mode=pybullet.DIRECT), _Client(connection_mode=pybullet.DIRECT)
     try:
         for client, n in ((a, 2), (b, 1)):

@@ -58,8 +58,9 @@ class _Client(bullet_client.BulletClient):
     ``BulletClient`` looks every call up anew (``getattr`` on pybullet, an ``inspect`` check, a
     new ``functools.partial`` with the client id): 1.3 us of the 3 us that a call of
     ``getBasePositionAndOrientation`` takes, and an interaction makes about 220 look-ups
-    besides its physics steps, some 1 % of its time. The first look-up of a name is kept on
-    the instance, so later ones are plain attribute reads; the calls made are the same.
+    besides its physics steps. The first look-up of a name is kept on the instance, so later
+    ones are plain attribute reads; the calls made are the same, and the simulator ran 1.02
+    times as many interactions per CPU second (README, "The client keeps its callables").
     """
 
     def __getattr__(self, name):
