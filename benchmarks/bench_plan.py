@@ -11,11 +11,9 @@ import sys
 import time
 
 import numpy as np
+import plan_point
 
-from aff.config import compose, validate
-from aff.paths import ExperimentPaths
 from aff.plan.goals import make_goals
-from aff.plan.learned import load_plan_point
 from aff.plan.search import NoPlanFound, best_first, exhaustive, most_likely_to_succeed
 
 
@@ -34,11 +32,9 @@ def _timed_searches(search, starts, goals):
 
 
 def main(argv: list[str]) -> None:
-    overrides = [a for a in argv if "=" in a and not a.startswith("experiment=")]
-    experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "smoke")
-    cfg = validate(compose(experiment, overrides))
+    cfg, _, point = plan_point.from_argv(argv, default_experiment="smoke")
     plan = cfg.plan
-    models = load_plan_point(ExperimentPaths.from_config(cfg), cfg).one_step()
+    models = point.one_step()
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models.layout, plan.visible_min)
     df = models.features
     cols = [f"init_{n}" for n in models.layout.names]
