@@ -4,7 +4,8 @@ the folder after what changed them, and never takes over another variant's folde
 import pytest
 
 from aff import variants
-from aff.config import DATASET_STAGES, STAGES
+from aff.apps import job_paths
+from aff.config import DATASET_STAGES, STAGES, compose
 from aff.paths import ExperimentPaths
 
 EVERY_STAGE = set(STAGES) - set(DATASET_STAGES)  # of the simulated experiment
@@ -72,6 +73,16 @@ def test_each_stage_is_named_after_the_overrides_that_change_it():
 def test_the_base_run_keeps_the_experiments_paths():
     run = variants.resolve("smoke", [])
     assert run.name == variants.BASE and ExperimentPaths.of_run(run) == ExperimentPaths(run.exp_dir)
+
+
+@pytest.mark.parametrize("overrides", [["sim.shard=1", "tracking.enabled=false"], ["exp_name=smoke_b"], ["learn_seed=1"]])
+def test_a_job_finds_the_paths_its_resolved_run_gives(tmp_path, overrides):
+    # the experiment's own jobs take their folder from their config without resolving; a variant resolves
+    overrides = [*overrides, f"paths.results={tmp_path}"]
+    paths = job_paths("learn_autoencoder", "smoke", overrides, compose("smoke", overrides))
+    run = variants.resolve("smoke", overrides)
+    assert paths == ExperimentPaths.of_run(run)
+    assert (paths.root("learn_autoencoder") / variants.RECORD).is_file() == run.is_variant("learn_autoencoder")
 
 
 def test_an_override_that_changes_nothing_names_nothing():

@@ -41,7 +41,7 @@ def stage_app(main: Main | None = None, *, uses_torch: bool = False):
         @functools.wraps(fn)  # Hydra names the job after the app's own module (it unwraps)
         def run(cfg: DictConfig) -> None:
             aff.config.validate(cfg)
-            exp = run_paths(_stage_of(fn))
+            exp = run_paths(_stage_of(fn), cfg)
             if uses_torch:
                 set_torch_threads()
             fn(cfg, exp)
@@ -58,13 +58,23 @@ def _stage_of(fn: Main) -> str:
     return name.rsplit(".", 1)[-1]
 
 
-def run_paths(stage: str) -> ExperimentPaths:
-    """The paths of this job's run (its experiment and overrides, as Hydra received them);
-    the stage's own variant folder is checked against its record, and claimed."""
+def run_paths(stage: str, cfg: DictConfig) -> ExperimentPaths:
+    """The paths of this job's run, from its experiment and overrides as Hydra received them
+    (:func:`job_paths`)."""
     from hydra.core.hydra_config import HydraConfig
 
     hydra_cfg = HydraConfig.get()
-    run = variants.resolve(hydra_cfg.runtime.choices["experiment"], list(hydra_cfg.overrides.task))
+    return job_paths(stage, hydra_cfg.runtime.choices["experiment"], list(hydra_cfg.overrides.task), cfg)
+
+
+def job_paths(stage: str, experiment: str, overrides: list[str], cfg: DictConfig) -> ExperimentPaths:
+    """The paths of a job of ``stage`` run with ``overrides`` on ``experiment``, whose config is
+    ``cfg``; the stage's own variant folder is checked against its record, and claimed."""
+    if not variants.split_overrides(overrides)[0]:
+        # the experiment's own run, every stage in its folder: the job's config names it, and
+        # resolving would compose the configuration once more (0.2 s of every job)
+        return ExperimentPaths.from_config(cfg)
+    run = variants.resolve(experiment, overrides)
     if run.is_variant(stage):
         variants.claim(run.root(stage), run.stage_overrides[stage])
     return ExperimentPaths.of_run(run)
