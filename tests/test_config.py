@@ -2,12 +2,15 @@
 every kind of bad value is refused with its key, its value and what was expected; the
 rerun hashes cover exactly what a stage reads."""
 
+import copy
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
+from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 import aff.config
@@ -68,7 +71,18 @@ def test_unknown_key_is_named_by_hydra():
         compose("smoke", ["sim.no_such_key=3"])
 
 
-@pytest.mark.parametrize("override, key, expected", [
+def smoke_with(override: str):
+    """The smoke config with one command-line override, applied as Hydra applies overrides: parsed
+    by its grammar, then set on the composed defaults. A composition per case would take 0.2 s;
+    that the command line reaches the same check is the next test's."""
+    parsed = OverridesParser.create().parse_override(override)
+    cfg = copy.deepcopy(composed("smoke"))
+    OmegaConf.set_readonly(cfg, False)
+    OmegaConf.update(cfg, parsed.key_or_group, parsed.value(), merge=True, force_add=parsed.is_add())
+    return cfg
+
+
+BAD_VALUES = [
     # types: no coercion, 1.5 is no integer and "yes" no boolean
     ("sim.n_shards=many", "sim.n_shards", "an integer"),
     ("sim.camera.height=1.5", "sim.camera.height", "an integer"),
@@ -128,12 +142,26 @@ def test_unknown_key_is_named_by_hydra():
     ("ae.bottleneck=43", "ae.bottleneck", "below the 43 object features"),
     ("sweep.reference.object_k=8", "sweep.reference.object_k", r"one of sweep.object_k \[5, 7\]"),
     ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
-])
+]
+
+
+@pytest.mark.parametrize("override, key, expected", BAD_VALUES)
 def test_bad_values_name_key_value_and_expectation(override, key, expected):
+    with pytest.raises(ConfigError, match=expected) as err:
+        validate(smoke_with(override))
+    assert err.value.key == key
+    assert f"config key {key!r} = " in str(err.value)
+
+
+THROUGH_HYDRA = ("sim.camera.height=1.5", "tracking.enabled=yes", "ae.lr=0", "+sim.camera.fov=40", "sim.shard=2")
+
+
+@pytest.mark.parametrize("override, key, expected", [case for case in BAD_VALUES if case[0] in THROUGH_HYDRA])
+def test_bad_values_on_the_command_line_are_refused_the_same_way(override, key, expected):
+    # two types, a range, an added key and a check across keys, each through a whole composition
     with pytest.raises(ConfigError, match=expected) as err:
         validate(compose("smoke", [override]))
     assert err.value.key == key
-    assert f"config key {key!r} = " in str(err.value)
 
 
 def test_particles_are_checked_against_the_neighbours_only_where_the_particles_model_plans():

@@ -106,4 +106,8 @@ fi
 export PATH="$AFF_VENV/bin:$PATH"
 # Matplotlib must never look for a display (headless machines, CI).
 export MPLBACKEND=Agg
+# Some machines (these among them) set PYTHONDONTWRITEBYTECODE. Then no job keeps aff's compiled
+# modules, and pytest keeps none of its rewritten test modules: each test worker rewrote all 52
+# again, about 1.8 s of its collection.
+unset PYTHONDONTWRITEBYTECODE
 cd "$AFF_ROOT"
