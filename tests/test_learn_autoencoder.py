@@ -66,6 +66,8 @@ def test_same_seed_same_model_and_save_load(fitted, tmp_path):
     assert not np.array_equal(other.transform(X[:10]), model.transform(X[:10]))
 
     model.save(tmp_path / "autoencoder.pt")
+    again.save(tmp_path / "again.pt")  # the same model saved again: the same bytes
+    assert (tmp_path / "again.pt").read_bytes() == (tmp_path / "autoencoder.pt").read_bytes()
     blob = torch.load(tmp_path / "autoencoder.pt", weights_only=True)
     assert set(blob) >= {"state_dict", "scaler_mean", "scaler_scale", "params", "widths"}
     back = AutoencoderEmbedding.load(tmp_path / "autoencoder.pt")

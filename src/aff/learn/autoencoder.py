@@ -207,8 +207,10 @@ class AutoencoderEmbedding:
             # clones: after ``fit`` the weights are views of one training buffer, saved whole otherwise
             "state_dict": {k: v.clone() for k, v in self.module_.state_dict().items()},
         }
-        with atomic_path(path) as tmp:
-            torch.save(blob, tmp)
+        # into an open file: given a path, torch names the archive inside after it, here the
+        # temporary name, so the same model would be other bytes on every save
+        with atomic_path(path) as tmp, open(tmp, "wb") as f:
+            torch.save(blob, f)
 
     @classmethod
     def load(cls, path: str | os.PathLike, object_set: str | None = None) -> "AutoencoderEmbedding":
