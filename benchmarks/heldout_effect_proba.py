@@ -12,7 +12,8 @@ compute it (``aff.plan.model.Local``), both under the network's p(e | o, a) as a
   one per action, fitted on the train split.
 
 Prints log-loss and accuracy per action: the measurement behind ``plan.boosted_actions``
-(README, "Gradient-boosted trees for the lift"). Needs the plan point's learning outputs.
+(docs/planning-measurements.md, "Gradient-boosted trees for the lift"). Needs the plan point's
+learning outputs.
 """
 
 from __future__ import annotations

@@ -15,7 +15,8 @@ boxes' lifts:
   the 43 start features standardised by the train split).
 
 The simulator's poses are read only to sort the rows; the model sees the features alone.
-The measurement behind README, "What a second lift is worth". Needs the plan point's outputs.
+The measurement behind docs/planning-measurements.md, "What a second lift is worth". Needs the
+plan point's outputs.
 """
 
 from __future__ import annotations

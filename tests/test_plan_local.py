@@ -230,7 +230,7 @@ def test_particles_turn_the_handle_either_way_before_lifting_where_the_mean_turn
 class SpoilingHandleWorld(HandleWorld):
     """HandleWorld, but a lift that fails knocks the box on its side (polar_01 = -2), from where
     no push turns the handle away and no lift holds: the first choice decides, as for the pitchers
-    of the closed loop (README, "Is the pitchers' push luck?")."""
+    of the closed loop (docs/planning-measurements.md, "Is the pitchers' push luck?")."""
 
     def effect(self, action):
         category, e = super().effect(action)

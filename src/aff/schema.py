@@ -471,8 +471,8 @@ class Plan(Section):
     """every model but paper: action sequences are ranked by their success probability with the
     mass that reaches the goal at step d weighted discount^(d - 1), so that a longer sequence wins
     only by a clear margin (a goal reached sooner leaves actions to re-plan with when the model was
-    wrong); 1 ranks by the success probability alone. Chosen on the selection scenes (README,
-    "Closed loop")"""
+    wrong); 1 ranks by the success probability alone. Chosen on the selection scenes
+    (docs/planning-measurements.md, "Sequences ranked with a discount per step")"""
     models: distinct_list(PlanModel) = ["paper", "boosted"]
     """one-step models the network and SVM policies plan with, side by side (aff.plan.model).
     paper: as in [29], a branch adds its effect category's mean effect, and the search follows
@@ -489,7 +489,8 @@ class Plan(Section):
     `boosted_actions` from gradient-boosted trees over the start state in place of the
     neighbours' counts (the network's prior as before). The first model also gives the search
     statistics. By default the paper's model and boosted, measured against particles on the
-    selection scenes and the closed loop's (README, "Closed loop"); conditioned, local and
+    selection scenes and the closed loop's (docs/planning-measurements.md,
+    "Gradient-boosted trees for the lift"); conditioned, local and
     particles, which boosted extends, on request."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
     """conditioned, local and particles: an (object category, action, effect category) needs this many train
@@ -509,7 +510,8 @@ class Plan(Section):
     boosted_actions: distinct_list(Action) = ["lift"]
     """boosted: the actions whose p(e | state, a) comes from gradient-boosted trees (one per action,
     fitted on the train split when the plan job starts); the lift, whose outcome turns on how an
-    object is turned, where the neighbours' counts do well for the pushes (README, "Closed loop")"""
+    object is turned, where the neighbours' counts do well for the pushes
+    (docs/planning-measurements.md, "Trees for the three actions where they predict better")"""
 
 
 class Tracking(Section):

@@ -334,10 +334,10 @@ def plan_first(stage):
     """``priority:`` of ``stage``'s jobs: 1 for those the plan job waits for, else 0, so that when
     more jobs are ready than run at once these go first. At about 2 minutes the plan job is
     the longest after the simulation: started behind most of the sweep, it ran its last 40 s
-    alone, one core idle (README, "End to end against the issue's code"). Snakemake's own
-    ``--prioritize plan`` does the same, but in a profile it breaks every other workflow run
-    with that profile, which has no rule plan. In a study a folder's jobs follow the plan of
-    the run that owns the folder (``owner``)."""
+    alone, one core idle (docs/simulation-speed.md, "End to end against the issue's code, back
+    to back"). Snakemake's own ``--prioritize plan`` does the same, but in a profile it breaks
+    every other workflow run with that profile, which has no rule plan. In a study a folder's
+    jobs follow the plan of the run that owns the folder (``owner``)."""
     return lambda wildcards: int(_PLAN_WAITS_FOR[stage](owner(stage, wildcards), wildcards))
 
 

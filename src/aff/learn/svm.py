@@ -140,8 +140,8 @@ class BaselineSVM(ClassifierMixin, BaseEstimator):
         libsvm computes the kernel one row and support vector at a time; here each chunk of
         rows gets its kernel matrix from one BLAS product (``pairwise_kernels``): eight times
         faster on 20,000 rows of the paper run's SVM, and the planner asks for thousands of
-        states per search (README, "The SVM's predictions"). The sums differ from libsvm's in
-        their last bits only (tests/test_learn_svm.py compares the two).
+        states per search (docs/planning-measurements.md, "The SVM's predictions"). The sums
+        differ from libsvm's in their last bits only (tests/test_learn_svm.py compares the two).
         """
         svc = self.svc_
         Xs = self.scaler_.transform(np.asarray(X, dtype=np.float64))

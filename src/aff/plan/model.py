@@ -219,7 +219,7 @@ def nearest(d2: np.ndarray, k: int) -> np.ndarray:
     The k-th smallest value of a row (``np.partition``: a value, so the same whichever sorting
     code numpy picks for the CPU) bounds its k nearest, and a mask of the entries up to it gives
     them: 1.5 to 2.5 times as fast as taking ``np.argpartition``'s indices, which the closed loop
-    spent a fifth of its time in (README, "Each search memoized").
+    spent a fifth of its time in (docs/planning-measurements.md, "Each search memoized").
     """
     n, m = d2.shape
     if k == m:
@@ -345,7 +345,8 @@ class BoostedProba:
     start features), in place of the neighbours' counts of ``Local``: the trees pick the few
     features that decide an outcome, where the neighbours weigh all 43 alike. On the paper run's
     test-split lifts, under the network's prior, log-loss 0.35 against the neighbours' 0.48
-    (``benchmarks/heldout_effect_proba.py``; README, "Gradient-boosted trees for the lift").
+    (``benchmarks/heldout_effect_proba.py``; docs/planning-measurements.md, "Gradient-boosted trees
+    for the lift").
     """
 
     trees: Mapping[int, object]  # action index -> FlatForest of its fitted classifier (or a constant)

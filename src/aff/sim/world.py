@@ -60,7 +60,8 @@ class _Client(bullet_client.BulletClient):
     ``getBasePositionAndOrientation`` takes, and an interaction makes about 220 look-ups
     besides its physics steps. The first look-up of a name is kept on the instance, so later
     ones are plain attribute reads; the calls made are the same, and the simulator ran 1.02
-    times as many interactions per CPU second (README, "The client keeps its callables").
+    times as many interactions per CPU second (docs/simulation-speed.md, "The client keeps its
+    callables").
     """
 
     def __getattr__(self, name):
