@@ -489,9 +489,8 @@ class Plan(Section):
     `boosted_actions` from gradient-boosted trees over the start state in place of the
     neighbours' counts (the network's prior as before). The first model also gives the search
     statistics. By default the paper's model and boosted, measured against particles on the
-    selection scenes and the closed loop's (docs/planning-measurements.md,
-    "Gradient-boosted trees for the lift"); conditioned, local and
-    particles, which boosted extends, on request."""
+    selection scenes and the closed loop's (docs/planning-measurements.md, "Gradient-boosted
+    trees for the lift"); conditioned, local and particles, which boosted extends, on request."""
     min_branch_count: Annotated[int, Field(ge=1)] = 20
     """conditioned, local and particles: an (object category, action, effect category) needs this many train
     interactions for a mean effect of its own, else (action, effect category)'s is used"""
