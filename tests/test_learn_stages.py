@@ -192,8 +192,9 @@ def test_hydra_apps_and_multirun(tmp_path):
     assert not exp.point(1, 3).dir.exists()
 
 
-def test_only_the_autoencoder_stage_imports_torch():
-    """learn_point, learn_svm and learn_effects import aff.learn.stages: torch would cost each about 1.5 s."""
+def test_the_learning_stages_module_does_not_import_torch():
+    """learn_svm and learn_effects import aff.learn.stages: torch would cost each about 1.5 s.
+    (learn_point loads torch anyway, through pgmpy: docs/simulation-speed.md, "Every job's start".)"""
     code = "import sys, aff.learn.stages; print('torch' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
