@@ -11,6 +11,7 @@ import pytest
 from PIL import Image
 
 from aff.study.compare import HEADLINE, StudyInputError, StudyRun, compare
+from aff.study.design import point_labels
 
 # the headline numbers of issue 9 item 5, spelled out here (not read from the module under test)
 HEADLINE_KEYS = [
@@ -164,6 +165,57 @@ def test_planning_success_where_present(tmp_path):
     assert "(−30.0 points, beyond the seed spread: 2 × Welch SE = 28.3 points)" in sentence
     assert "(+0.0 points, no difference)" in _finding(result, "pca: planning success at 'left 0.1 m' (random")
     assert "planning: closed-loop success" in (tmp_path / "out" / "comparison.md").read_text()
+
+
+# at the second point base's network object accuracy is 20 points higher, and pca matches it there
+BASE_AT_7_3 = [dict(v, bn_object_acc=v["bn_object_acc"] + 0.2) for v in BASE]
+
+
+def _point_runs(tmp_path, per_point, points):
+    """The runs of a study at ``points``, labelled as the workflow labels them (``point_labels``)."""
+    runs = []
+    for variant in ("base", "pca"):
+        for label, point in point_labels(variant, points):
+            runs += [StudyRun(label, seed, _metrics(tmp_path / label / f"seed~{seed}" / "metrics.json", **values))
+                     for seed, values in enumerate(per_point[point][variant])]
+    return runs
+
+
+def test_each_point_is_compared_with_the_reference_at_that_point(tmp_path):
+    points = [[5, 2], [7, 3]]
+    per_point = {(5, 2): {"base": BASE, "pca": PCA}, (7, 3): {"base": BASE_AT_7_3, "pca": BASE_AT_7_3}}
+    a, b = "object_k~5/bottleneck~2", "object_k~7/bottleneck~3"
+    result = compare(_point_runs(tmp_path, per_point, points), tmp_path / "out",
+                     overrides={"base": [], "pca": ["ablation=pca"]})
+    assert result.table["variant"].tolist() == [f"base@{a}", f"pca@{a}", f"base@{b}", f"pca@{b}"]
+    # against base at its own point: an 11-point drop at the first, none at the second (against
+    # the other point's base it would read +9 and -9 points)
+    assert _finding(result, f"pca@{a}: network object accuracy").startswith(
+        f"pca@{a}: network object accuracy 0.410 ± 0.010 vs base@{a} 0.520 ± 0.020 (−11.0 points, beyond")
+    assert _finding(result, f"pca@{b}: network object accuracy").endswith("(+0.0 points, no difference)")
+    assert not any(f.startswith("base@") for f in result.findings)
+    text = result.markdown
+    assert "## What the variants show (against `base` at the same point)" in text
+    # the claims and the explanation that pca tests, at each point on that point's base
+    for point in (a, b):
+        assert f"## The paper's claims, judged on `base@{point}` against the same noise" in text
+        assert f"with PCA instead of the autoencoder (`pca@{point}`), object NMI is" in text
+    assert f"0.210 ± 0.010 against 0.320 ± 0.020 for `base@{a}`" in text
+
+
+def test_a_point_without_the_reference_is_refused(tmp_path):
+    points = [[5, 2], [7, 3]]
+    runs = _point_runs(tmp_path, {(5, 2): {"base": BASE, "pca": PCA}, (7, 3): {"base": [], "pca": PCA}}, points)
+    with pytest.raises(StudyInputError, match="reference variant 'base' is not among the runs at point "
+                                              "object_k~7/bottleneck~3"):
+        compare(runs, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_study_of_one_point_labels_its_runs_by_variant_alone():
+    assert point_labels("pca", [[7, 3]]) == [("pca", (7, 3))]
+    assert point_labels("pca", [[7, 3], [5, 2]]) == [("pca@object_k~7/bottleneck~3", (7, 3)),
+                                                     ("pca@object_k~5/bottleneck~2", (5, 2))]
 
 
 def test_figure_is_a_png_of_sane_size(study):

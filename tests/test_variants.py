@@ -114,6 +114,7 @@ def test_unsafe_characters_do_not_make_paths():
 @pytest.mark.parametrize("text, key, expected", [
     ("variants: {base: []}\nseeds: [0, one]\n", "study bad: seeds[1]", "an integer"),
     ("variants: {base: []}\nseeds: [0, 0]\n", "study bad: seeds", "each item at most once"),
+    ("variants: {base: []}\npoints: [[7, 3], [5, 2], [7, 3]]\n", "study bad: points", "each item at most once"),
     ("variants: {my-variant: []}\n", "study bad: variants[my-variant]", "matching"),
     ("variants: {base: []}\nreference: pca\n", "study bad: reference", r"one of its variants \['base'\]"),
 ])

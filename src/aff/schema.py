@@ -692,8 +692,7 @@ class Study(Section):
     """variant name -> its Hydra overrides, e.g. ``pca: [ablation=pca]``; ``[]`` is the experiment itself"""
     seeds: distinct_list(Annotated[int, Field(ge=0)]) = [0]
     """values of ``learn_seed``: each variant is learned once per seed, on the same data"""
-    points: Annotated[list[Annotated[list[Annotated[int, Field(ge=1)]], Field(min_length=2, max_length=2)]],
-                      Field(min_length=1)] = [[7, 3]]
+    points: distinct_list(Annotated[list[Annotated[int, Field(ge=1)]], Field(min_length=2, max_length=2)]) = [[7, 3]]
     """[object_k, bottleneck] sweep points at which every variant x seed is learned and evaluated"""
     reference: Name = "base"
     """the variant the others are compared with"""

@@ -20,7 +20,7 @@ import aff.code
 import aff.config
 import aff.preflight
 from aff import paths, schema, variants
-from aff.study.design import load_study, study_dir, study_runs
+from aff.study.design import load_study, point_labels, study_dir, study_runs
 
 EXPERIMENT = config["experiment"]
 # `--config dataset=<name>` is the Hydra override dataset=<name>: it picks the results folder
@@ -402,10 +402,9 @@ def check_dataset_files():
 def study_members():
     """(variant, seed, metrics.json, closed_loop.csv or None) of every run at every point."""
     rows = []
-    for label, seed, o in RUNS:
-        for k, b in STUDY.points:
-            rows.append((f"{label}" if len(STUDY.points) == 1 else f"{label}@object_k~{k}/bottleneck~{b}", seed,
-                         o.paths.point(k, b).metrics, o.paths.closed_loop if STUDY.plan else None))
+    for variant, seed, o in RUNS:
+        for label, (k, b) in point_labels(variant, STUDY.points):
+            rows.append((label, seed, o.paths.point(k, b).metrics, o.paths.closed_loop if STUDY.plan else None))
     return rows
 
 

@@ -29,6 +29,7 @@ import pandas as pd
 from aff.data.atomic import write_figure, write_text
 from aff.markdown import table as markdown_table
 from aff.plan.scenes import ALL_OBJECTS
+from aff.study.design import member_label, split_label
 
 CSV_NAME, MARKDOWN_NAME, FIGURE_NAME = "comparison.csv", "comparison.md", "comparison.png"
 CLOSED_LOOP_COLUMNS = ("goal", "policy", "episodes", "success_rate")
@@ -120,8 +121,10 @@ def _check_records(runs: Sequence[StudyRun], reference: str) -> list[str]:
                             "expected each seed once per variant")
         seen.setdefault(key, i)
     variants = list(dict.fromkeys(r.variant for r in runs))
-    if reference not in variants:
-        problems.append(f"reference variant {reference!r} is not among the runs; expected one of {variants}")
+    for point in dict.fromkeys(split_label(v)[1] for v in variants):
+        if member_label(reference, point) not in variants:
+            at = "" if point is None else f" at point {point}"
+            problems.append(f"reference variant {reference!r} is not among the runs{at}; expected one of {variants}")
     with_plan = {v: {r.closed_loop is not None for r in runs if r.variant == v} for v in variants}
     for variant, kinds in with_plan.items():
         if len(kinds) > 1:
@@ -319,34 +322,41 @@ NOISE_RULE = (
 )
 
 
-def _markdown(stats, variants, seeds, metrics, reference, findings) -> str:
+def _markdown(stats, variants, seeds, metrics, reference, against, findings) -> str:
     lines = ["# Study comparison", "", EXPLANATION, ""]
     for group in dict.fromkeys(m.group for m in metrics):
         in_group = [m for m in metrics if m.group == group]
         rows = [{"variant": v, "seeds": " ".join(map(str, seeds[v])),
                  **{m.short: _cell(stats[v][m.key], m) for m in in_group}} for v in variants]
         lines += [f"## {group}", "", markdown_table(pd.DataFrame(rows)), ""]
-    lines += [f"## What the variants show (against `{reference}`)", "", NOISE_RULE, ""]
-    for variant in variants[1:]:
+    points = "" if list(against.values()) == [reference] * len(against) else " at the same point"
+    lines += [f"## What the variants show (against `{reference}`{points})", "", NOISE_RULE, ""]
+    compared = [v for v in variants if v != against[v]]
+    for variant in compared:
         lines += [f"### {variant}", ""] + [f"- {text}" for text in findings if text.startswith(f"{variant}: ")] + [""]
-    if len(variants) == 1:
+    if not compared:
         lines += [f"Only `{reference}` was run: nothing to compare.", ""]
     return "\n".join(lines).rstrip("\n") + "\n"
 
 
-def _claims(stats, reference: str, overrides: Mapping[str, Sequence[str]]) -> str:
+def _claims(stats, against: Mapping[str, str], overrides: Mapping[str, Sequence[str]]) -> str:
+    """The claims and explanations at each point, each judged on that point's reference."""
     from aff.study import claims
 
     def stated(s: Stats) -> str:
         return _stated(s, None)
 
-    paper = claims.paper_claims(stats, reference, judge, stated)
-    tested = claims.explanations(stats, reference, overrides, judge, stated, {m.key: m.label for m in HEADLINE})
-    lines = ["", f"## The paper's claims, judged on `{reference}` against the same noise", ""]
-    lines += [f"- {s}" for s in paper] or ["- (no network and SVM numbers to compare)"]
-    lines += ["", "## The report's explanations of where our numbers differ, measured", ""]
-    lines += [f"- {s}" for s in tested] or ["- No variant of this study is an ablation that tests one of them "
-                                            "(see aff.study.claims.EXPLANATIONS)."]
+    lines = []
+    for reference in dict.fromkeys(against.values()):
+        at_point = {v: overrides[split_label(v)[0]] for v, ref in against.items()
+                    if ref == reference and split_label(v)[0] in overrides}
+        paper = claims.paper_claims(stats, reference, judge, stated)
+        tested = claims.explanations(stats, reference, at_point, judge, stated, {m.key: m.label for m in HEADLINE})
+        lines += ["", f"## The paper's claims, judged on `{reference}` against the same noise", ""]
+        lines += [f"- {s}" for s in paper] or ["- (no network and SVM numbers to compare)"]
+        lines += ["", "## The report's explanations of where our numbers differ, measured", ""]
+        lines += [f"- {s}" for s in tested] or ["- No variant of this study is an ablation that tests one of them "
+                                                "(see aff.study.claims.EXPLANATIONS)."]
     return "\n".join(lines) + "\n"
 
 
@@ -369,12 +379,17 @@ def compare(runs: Sequence[StudyRun], out_dir: str | os.PathLike, *, reference: 
     """Compare a study's variants (one row each) and write ``comparison.csv``, ``comparison.md`` and
     ``comparison.png`` into ``out_dir``.
 
+    A study of several points labels its runs ``<variant>@<point>`` (``aff.study.design.member_label``):
+    each is compared with ``reference`` at the same point, and the paper's claims and the
+    explanations are judged at each point.
+
     Every input is read and checked first; any problem (a missing or unreadable metrics.json or
     closed_loop.csv, a missing headline number, a seed listed twice for a variant, planning for
-    some seeds of a variant only, an unknown reference) raises :class:`StudyInputError` naming the
-    file and variant, and nothing is written. Rows: the reference first, the others in the order
-    they first appear in ``runs``. ``overrides`` (variant -> its Hydra overrides) lets the
-    markdown say which of the report's explanations each ablation tests (``aff.study.claims``).
+    some seeds of a variant only, a point without the reference) raises :class:`StudyInputError`
+    naming the file and variant, and nothing is written. Rows: point by point in the order the
+    points first appear in ``runs``, the reference first, the others in the order they first
+    appear. ``overrides`` (variant -> its Hydra overrides) lets the markdown say which of the
+    report's explanations each ablation tests (``aff.study.claims``).
     """
     from aff.study.figure import comparison_figure  # matplotlib only once the inputs are good
 
@@ -393,16 +408,21 @@ def compare(runs: Sequence[StudyRun], out_dir: str | os.PathLike, *, reference: 
     if problems:
         raise StudyInputError("cannot compare the study's runs:\n  " + "\n  ".join(problems))
 
-    variants = [reference] + [v for v in dict.fromkeys(r.variant for r in runs) if v != reference]
+    # each run is compared with the reference variant at its own point (aff.study.design.member_label)
+    labels = list(dict.fromkeys(r.variant for r in runs))
+    against = {v: member_label(reference, split_label(v)[1]) for v in labels}
+    references = list(dict.fromkeys(against.values()))
+    variants = [v for ref in references for v in [ref, *(v for v in labels if against[v] == ref and v != ref)]]
     per_variant = {v: [merged for run, merged in sorted(per_run, key=lambda p: p[0].seed) if run.variant == v]
                    for v in variants}
     seeds = {v: sorted(int(r.seed) for r in runs if r.variant == v) for v in variants}
     metrics = HEADLINE + tuple(plan_metrics.values())
     stats = _variant_stats(per_variant, metrics)
-    findings = tuple(finding(v, reference, m, stats[v][m.key], stats[reference][m.key])
-                     for v in variants[1:] for m in metrics)
+    findings = tuple(finding(v, against[v], m, stats[v][m.key], stats[against[v]][m.key])
+                     for v in variants if v != against[v] for m in metrics)
     table = _csv_table(stats, variants, seeds, metrics)
-    text = _markdown(stats, variants, seeds, metrics, reference, findings) + _claims(stats, reference, overrides or {})
+    text = (_markdown(stats, variants, seeds, metrics, reference, against, findings)
+            + _claims(stats, against, overrides or {}))
     fig = comparison_figure(table, metrics, seeds)
 
     out = Path(out_dir)

@@ -7,15 +7,36 @@ and checks it against ``aff.schema.Study``; nothing here computes.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, Sequence
 
 import yaml
 from pydantic import ValidationError
 
 from aff import config as aff_config
+from aff.paths import point_name
 from aff.schema import Study
 
 STUDY_DIR = aff_config.CONF_DIR / "study"
+# A study run's label in its comparison: the variant's name where the study has one point,
+# "<variant>@<point>" (``aff.paths.point_name``) where it has several; names cannot hold "@".
+POINT_MARK = "@"
+
+
+def member_label(variant: str, point: str | None) -> str:
+    """The label of ``variant``'s runs at ``point`` (None: the study's only point)."""
+    return variant if point is None else f"{variant}{POINT_MARK}{point}"
+
+
+def point_labels(variant: str, points: Sequence[Sequence[int]]) -> list[tuple[str, tuple[int, int]]]:
+    """(label, (object_k, bottleneck)) of ``variant``'s runs at each of a study's ``points``."""
+    several = len(points) > 1
+    return [(member_label(variant, point_name(k, b) if several else None), (k, b)) for k, b in points]
+
+
+def split_label(label: str) -> tuple[str, str | None]:
+    """(variant, point or None) of a label made by :func:`member_label`."""
+    variant, mark, point = label.partition(POINT_MARK)
+    return variant, (point if mark else None)
 
 
 def load_study(name: str) -> Study:
