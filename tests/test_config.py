@@ -142,6 +142,8 @@ BAD_VALUES = [
     ("ae.bottleneck=43", "ae.bottleneck", "below the 43 object features"),
     ("sweep.reference.object_k=8", "sweep.reference.object_k", r"one of sweep.object_k \[5, 7\]"),
     ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
+    # the default plan.models has boosted, whose trees learn the lift from its rows
+    ("sim.actions=[push_left,push_right]", "plan.boosted_actions", r"actions the simulator performs \(sim.actions"),
 ]
 
 

@@ -182,12 +182,28 @@ def test_after_a_failed_point_a_rerun_does_only_what_is_missing(smoke_copy):
     ("bn.search.black_list=[[shape,teleport]]", "'teleport'"),
     ("bn.search.order=[[action,shape],[dx,dy,dz]]", "'position_x' is missing"),
     ("bn.search.white_list=[[dx,dy],[dy,dx]]", "dx -> dy -> dx is a cycle"),
+    # what no job would see: runtime knobs (set in the experiment's file), a job's wildcard, the experiment
+    ("perception.batch_size=7", "perception.batch_size is a runtime key"),
+    ("ae.bottleneck=3", "each job takes ae.bottleneck from its output path"),
+    ("experiment=paper", "expected --config experiment=paper"),
 ])
 def test_bad_overrides_fail_the_dry_run_naming_the_key(tmp_path, override, named):
     done = subprocess.run([*SNAKEMAKE, "--directory", str(tmp_path), "-n", "--config", "experiment=smoke",
                            f"overrides={json.dumps([override])}"], capture_output=True, text=True, timeout=300)
     assert done.returncode != 0
     assert named in done.stdout + done.stderr
+
+
+def test_without_tracking_no_job_creates_a_store(tmp_path):
+    """tracking.enabled=false as an override: no job logs, so none needs the store track_init makes."""
+    def rules(*config):
+        done = subprocess.run([*SNAKEMAKE, "--directory", str(tmp_path), "-n", "--config", "experiment=smoke",
+                               *config], capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-3000:]
+        return planned_jobs(done.stdout + done.stderr)
+
+    assert "track_init" in rules()
+    assert "track_init" not in rules('overrides=["tracking.enabled=false"]')
 
 
 def test_unknown_experiment_fails_the_dry_run(tmp_path):
@@ -217,7 +233,8 @@ EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 2, "gather_features
     (["perception.test_fraction=0.5"], {k: v for k, v in EVERYTHING.items()
                                         if k not in ("simulate", "scene_figure", "featurize", "oracle")}),
     (["sim.camera.noise_variance_cm2=0.3"], EVERYTHING),
-    (["sim.compression_level=9", "perception.batch_size=7", "tracking.ui_port=5001"], {}),  # runtime knobs
+    # a key given twice, the last value the experiment's own (smoke's plan.episodes is 1): nothing
+    (["plan.episodes=2", "plan.episodes=1"], {}),
 ])
 def test_an_override_plans_exactly_the_jobs_whose_results_it_changes(smoke, overrides, jobs):
     work, env = smoke

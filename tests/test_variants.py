@@ -38,9 +38,50 @@ def moved(*overrides):
     (("perception.test_fraction=0.2",), EVERY_STAGE - {"simulate", "scene_figure", "featurize", "oracle", "track_init"}),
     (("sim.camera.noise_variance_cm2=0.3",), EVERY_STAGE - {"track_init"}),
     (("seed=3",), EVERY_STAGE - {"track_init"}),
+    # more or longer shards: more data for what learns, the same scenes for the oracle and the figure
+    (("sim.n_shards=3",), EVERY_STAGE - {"scene_figure", "oracle", "track_init"}),
+    (("sim.interactions_per_shard=30",), EVERY_STAGE - {"scene_figure", "oracle", "track_init"}),
 ])
 def test_an_override_moves_exactly_the_stages_it_changes(overrides, stages):
     assert moved(*overrides) == stages
+
+
+def test_a_key_given_twice_takes_the_last_value_as_hydra_does():
+    assert compose("smoke", ["plan.episodes=2", "plan.episodes=10"]).plan.episodes == 10  # Hydra's rule
+    run = variants.resolve("smoke", ["plan.episodes=2", "plan.episodes=10"])
+    assert run.stage_overrides["plan"] == ("plan.episodes=10",)
+    assert variants.resolve("smoke", ["plan.episodes=10", "plan.episodes=2"]).stage_overrides["plan"] == ("plan.episodes=2",)
+
+
+def test_the_same_overrides_in_another_order_make_the_same_run():
+    given = ["paths.results=out", "exp_name=smk", "tracking.uri=http://h:1", "tracking=server", "ablation=pca",
+             "learn_seed=1"]
+    assert variants.folder_overrides(given) == variants.folder_overrides(given[::-1]) == \
+        ["exp_name=smk", "paths.results=out"]
+    assert variants.tracking_overrides(given) == variants.tracking_overrides(given[::-1])
+    assert variants.resolve("smoke", given) == variants.resolve("smoke", given[::-1])
+
+
+def test_each_seed_of_a_study_is_its_own_run_whatever_learn_seed_the_command_line_gives():
+    from aff.study import design
+
+    roots = {seed: variants.resolve("smoke", overrides).root("learn_point")
+             for _, seed, overrides in design.study_runs("smoke", "smoke", ["learn_seed=5"]) if _ == "base"}
+    assert roots[1].name == "learn_seed=1" and roots[0] != roots[1]
+
+
+@pytest.mark.parametrize("override, expected", [
+    ("experiment=smoke", "expected --config experiment=smoke"),
+    ("dataset=icub_hand_posture", "expected --config dataset=icub_hand_posture"),
+    ("perception.batch_size=7", "a runtime key"),
+    ("sim.compression_level=9", "conf/experiment/<name>.yaml"),
+    ("ae.bottleneck=3", "each job takes ae.bottleneck from its output path"),
+    ("+sim.shard=1", "each job takes sim.shard from its output path"),
+])
+def test_an_override_no_job_would_see_is_refused_by_the_workflow(override, expected):
+    with pytest.raises(ValueError, match=expected.replace("+", r"\+").replace(".", r"\.").replace("<", "<")):
+        variants.check_workflow_overrides(["ablation=pca", override])
+    variants.check_workflow_overrides(["ablation=pca", "dataset.dir=/data", "tracking=server", "learn_seed=2"])
 
 
 @pytest.mark.parametrize("overrides, stages", [
@@ -54,7 +95,7 @@ def test_a_dataset_run_moves_only_its_own_stages(overrides, stages):
 
 def test_a_logging_job_is_told_where_to_log_but_not_the_ui_port():
     given = ["tracking=server", "tracking.uri=http://h:1", "tracking.ui_port=5001", "ablation=pca", "trackingx=1"]
-    assert variants.tracking_overrides(given) == ["tracking=server", "tracking.uri=http://h:1"]
+    assert variants.tracking_overrides(given) == ["tracking.uri=http://h:1", "tracking=server"]  # sorted
 
 
 def test_each_stage_is_named_after_the_overrides_that_change_it():
@@ -115,6 +156,7 @@ def test_unsafe_characters_do_not_make_paths():
     ("variants: {base: []}\nseeds: [0, one]\n", "study bad: seeds[1]", "an integer"),
     ("variants: {base: []}\nseeds: [0, 0]\n", "study bad: seeds", "each item at most once"),
     ("variants: {base: []}\npoints: [[7, 3], [5, 2], [7, 3]]\n", "study bad: points", "each item at most once"),
+    ("variants: {base: [], fast: [perception.batch_size=7]}\n", "study bad: variant fast", "a runtime key"),
     ("variants: {my-variant: []}\n", "study bad: variants[my-variant]", "matching"),
     ("variants: {base: []}\nreference: pca\n", "study bad: reference", r"one of its variants \['base'\]"),
 ])

@@ -44,6 +44,10 @@ SPLIT_KEYS = ("perception.test_fraction",)
 FEATURIZER_KEYS = tuple(key for key in (f"perception.{name}" for name in schema.Perception.model_fields)
                         if key not in SPLIT_KEYS)
 
+# What one simulated scene depends on: all of sim but the data set's size, which only the
+# simulate jobs and the gather read (the closed loop's scenes have seeds of their own, aff.plan.scenes).
+SCENE_KEYS = tuple(f"sim.{name}" for name in schema.Sim.model_fields if name not in ("n_shards", "interactions_per_shard"))
+
 # Keys each stage reads from the configuration (a section or a dotted key). ``wildcards``
 # are keys a Snakemake job gets from its output path instead (e.g. ``ae.bottleneck``): a
 # change of their default must not rerun every job, so the rerun trigger leaves them out.
@@ -51,7 +55,7 @@ FEATURIZER_KEYS = tuple(key for key in (f"perception.{name}" for name in schema.
 # depend on are its own reads and those of its upstream stages.
 STAGES: dict[str, dict[str, tuple[str, ...]]] = {
     "simulate": {"reads": ("seed", "sim"), "wildcards": ("sim.shard",), "upstream": ()},
-    "scene_figure": {"reads": ("seed", "sim"), "wildcards": (), "upstream": ()},
+    "scene_figure": {"reads": ("seed", *SCENE_KEYS), "wildcards": (), "upstream": ()},
     "featurize": {"reads": FEATURIZER_KEYS, "wildcards": ("sim.shard",), "upstream": ("simulate",)},
     "gather_features": {"reads": ("seed", *SPLIT_KEYS), "wildcards": (), "upstream": ("featurize",)},
     "feature_figures": {"reads": (), "wildcards": (), "upstream": ("gather_features",)},
@@ -67,10 +71,10 @@ STAGES: dict[str, dict[str, tuple[str, ...]]] = {
     "track_init": {"reads": ("exp_name", "tracking"), "wildcards": (), "upstream": ()},
     "evaluate_point": {"reads": ("seed", "inputs", "eval", "tracking"), "wildcards": (),
                        "upstream": ("learn_point", "learn_svm")},
-    "oracle": {"reads": ("seed", "sim", *FEATURIZER_KEYS, "plan.goals", "plan.distance_m", "plan.lift_m",
+    "oracle": {"reads": ("seed", *SCENE_KEYS, *FEATURIZER_KEYS, "plan.goals", "plan.distance_m", "plan.lift_m",
                          "plan.visible_min", "plan.depth", "plan.episodes"),
                "wildcards": (), "upstream": ()},
-    "plan": {"reads": ("seed", "inputs", "plan", "sim", *FEATURIZER_KEYS, "tracking"), "wildcards": (),
+    "plan": {"reads": ("seed", "inputs", "plan", *SCENE_KEYS, *FEATURIZER_KEYS, "tracking"), "wildcards": (),
              "upstream": ("learn_point", "learn_svm", "oracle")},
     "summarize": {"reads": ("sweep", "eval", "svm", "tracking"), "wildcards": (),
                   "upstream": ("evaluate_point", "plan", "compare_structures")},
@@ -282,6 +286,9 @@ def _check_across_keys(c: schema.Root) -> None:
     if set(schema.PARTICLE_MODELS) & set(c.plan.models):
         require(c.plan.particles <= c.plan.neighbours, "plan.particles", c.plan.particles,
                 f"an integer up to plan.neighbours = {c.plan.neighbours} (the particles are the nearest of them)")
+    if "boosted" in c.plan.models and c.dataset is None:  # the trees learn from the simulated actions' rows
+        require(set(c.plan.boosted_actions) <= set(sim.actions), "plan.boosted_actions", c.plan.boosted_actions,
+                f"actions the simulator performs (sim.actions = {sim.actions}), or plan.models without boosted")
     require(max(sweep.bottleneck) < n_inputs, "sweep.bottleneck", sweep.bottleneck,
             f"bottlenecks below the {n_inputs} object features")
     if c.dataset is None:

@@ -14,6 +14,10 @@ Overrides that only say where or how to run (``hydra.*``, ``tracking`` and ``tra
 runs are logged), runtime keys such as ``sim.compression_level``, and the keys a job takes from its
 output path such as ``ae.bottleneck``) name no variant. ``exp_name``, ``paths.results`` and ``dataset``
 name another experiment folder rather than a variant, and ``dataset.dir`` where its data are read.
+The workflow's own overrides (``--config overrides=[...]``, a study's variants) may not name
+``experiment``, ``dataset``, runtime keys or the keys a job takes from its path: no job would
+see them (``check_workflow_overrides``). Where a key is given twice the last one wins, as in
+Hydra (``effective``).
 
 Every variant folder holds ``variant.yaml`` with the overrides it was made for; a folder
 whose record disagrees with its name is refused before anything is written into it.
@@ -38,6 +42,11 @@ _EXPERIMENT_KEYS = ("exp_name", "paths.results", "dataset", "dataset.dir")
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.=,+~\-\[\]]")
 
 
+# what the workflow takes from its own --config, never from the Hydra overrides: the experiment
+# file and the dataset pick the targets and the folders before any override is read
+_WORKFLOW_KEYS = {"experiment": "--config experiment=<name>", "dataset": "--config dataset=<name>"}
+
+
 class VariantError(ValueError):
     """A variant folder that cannot be used as asked; names the folder and what disagrees."""
 
@@ -46,20 +55,50 @@ def _key_of(override: str) -> str:
     return override.split("=", 1)[0].lstrip("+~")
 
 
+def effective(overrides: Iterable[str]) -> list[str]:
+    """The overrides as Hydra applies them, in one order: where a key is given twice the last
+    one wins, as in Hydra; then sorted, since the order of distinct keys changes nothing and the
+    same overrides typed in another order must make the same jobs and rerun triggers."""
+    last = {_key_of(o): o for o in overrides}
+    return sorted(last.values())
+
+
 def _wildcard_keys() -> set[str]:
     return {k for stage in aff_config.STAGES.values() for k in stage["wildcards"]}
+
+
+def check_workflow_overrides(overrides: Iterable[str]) -> None:
+    """Refuse the overrides that would reach no job of the workflow: what it takes from its own
+    ``--config`` (``_WORKFLOW_KEYS``), the keys each job takes from its output path, and runtime
+    keys, which on a job's command line would enter its rerun trigger."""
+    wildcards = _wildcard_keys()
+    runtime = set(runtime_keys()) - wildcards
+    for o in overrides:
+        key = _key_of(o)
+        if key in _WORKFLOW_KEYS:
+            where = _WORKFLOW_KEYS[key]
+            raise ValueError(f"override {o!r}: the workflow takes {key} from {where}, not from overrides; "
+                             f"expected {where.replace('<name>', o.split('=', 1)[-1])}")
+        if key in wildcards:
+            raise ValueError(f"override {o!r}: each job takes {key} from its output path, so no job would see it; "
+                             "expected a change of the list the jobs come from (sim.n_shards, sweep.object_k, "
+                             "sweep.bottleneck, bn.structures, dataset.folds)")
+        if key in runtime:
+            raise ValueError(f"override {o!r}: {key} is a runtime key (how a job runs, not what it writes), and "
+                             "an override reaches a job only through its rerun trigger; expected it in the "
+                             "experiment's file, conf/experiment/<name>.yaml, where it reruns nothing")
 
 
 def split_overrides(overrides: Iterable[str]) -> tuple[list[str], list[str]]:
     """(overrides that make a variant, the others: experiment folder, runtime, wildcards, hydra)."""
     ignored = set(runtime_keys()) | _wildcard_keys()
     variant, other = [], []
-    for o in overrides:
+    for o in effective(overrides):
         key = _key_of(o)
         is_other = (key in ignored or key.startswith("hydra.") or is_tracking(o) or key in _EXPERIMENT_KEYS
                     or key == "experiment")
         (other if is_other else variant).append(o)
-    return sorted(dict.fromkeys(variant)), other
+    return variant, other
 
 
 def is_tracking(override: str) -> bool:
@@ -73,13 +112,13 @@ def tracking_overrides(overrides: Iterable[str]) -> list[str]:
     """The overrides that say where runs are logged, less runtime keys such as
     ``tracking.ui_port``: they name no folder, yet a job that logs must be given them."""
     runtime = set(runtime_keys())
-    return [o for o in overrides if is_tracking(o) and _key_of(o) not in runtime]
+    return [o for o in effective(overrides) if is_tracking(o) and _key_of(o) not in runtime]
 
 
 def folder_overrides(overrides: Iterable[str]) -> list[str]:
     """The overrides that pick the experiment folder itself (``exp_name``, ``paths.results``,
     ``dataset``) or where its data are read (``dataset.dir``)."""
-    return [o for o in overrides if _key_of(o) in _EXPERIMENT_KEYS]
+    return [o for o in effective(overrides) if _key_of(o) in _EXPERIMENT_KEYS]
 
 
 def folder_name(overrides: Iterable[str]) -> str:

@@ -40,6 +40,7 @@ class Owner:
 def _runs():
     """The runs of this invocation, each with its checked config."""
     try:
+        variants.check_workflow_overrides(config["overrides"])
         overrides = list(OVERRIDES)
         study = config.get("study")
         if study and config.get("dataset"):
@@ -51,7 +52,9 @@ def _runs():
             # every override, wildcards too (a study's runs were checked already: the cache answers)
             aff.config.validate(aff.config.composed(EXPERIMENT, tuple(run_overrides)))
             run = variants.resolve(EXPERIMENT, run_overrides)
+            # the keys that name its folders, and where it logs: its inputs depend on tracking.enabled
             cfg = aff.config.validate(aff.config.composed(EXPERIMENT, (*variants.folder_overrides(run_overrides),
+                                                                       *variants.tracking_overrides(run_overrides),
                                                                        *run.overrides)))
             out.append((label, seed, Owner(run, cfg, paths.ExperimentPaths.of_run(run))))
         return out

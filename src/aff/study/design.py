@@ -15,6 +15,7 @@ from pydantic import ValidationError
 from aff import config as aff_config
 from aff.paths import point_name
 from aff.schema import Study
+from aff.variants import check_workflow_overrides
 
 STUDY_DIR = aff_config.CONF_DIR / "study"
 # A study run's label in its comparison: the variant's name where the study has one point,
@@ -54,6 +55,11 @@ def load_study(name: str) -> Study:
     if study.reference not in study.variants:
         raise aff_config.ConfigError(f"study {name}: reference", study.reference,
                                      f"one of its variants {sorted(study.variants)}")
+    for variant, extra in study.variants.items():
+        try:
+            check_workflow_overrides(extra)
+        except ValueError as exc:
+            raise aff_config.ConfigError(f"study {name}: variant {variant}", extra, str(exc)) from None
     return study
 
 
