@@ -230,6 +230,18 @@ def test_a_missing_column_is_named_with_its_file(icub):
         check_headers(dataset)
 
 
+def test_a_column_named_twice_in_a_header_is_named_before_the_import(icub):
+    effs = icub / "all_effs.txt"
+    header, rest = effs.read_text().split("\n", 1)
+    names = header.split(",")
+    renamed = names.index("initu")
+    names[renamed] = "initX"  # now initX twice: which one would the import read?
+    effs.write_text(",".join(names) + "\n" + rest)
+    dataset, _ = contract("icub_hand_posture", icub)
+    with pytest.raises(DatasetError, match=r"all_effs.txt, column 'initX', line 1: the header names 'initX' more than once"):
+        check_headers(dataset)
+
+
 def test_a_missing_file_says_where_to_put_it(tmp_path):
     dataset, _ = contract("salvi_affordances", tmp_path / "nowhere")
     with pytest.raises(DatasetError, match="affdata.txt: no such file; download"):

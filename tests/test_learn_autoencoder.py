@@ -99,3 +99,9 @@ def test_one_flat_parameter_trains_bit_for_bit_like_separate_ones(optimizer):
     for a, b, before in zip(apart.parameters(), flat_net.parameters(), start.parameters()):
         assert torch.equal(a, b)
         assert not torch.equal(b, before)  # the views' gradients reached the flat optimiser
+
+
+def test_a_training_that_diverges_is_named_with_the_learning_rate():
+    X = np.random.default_rng(0).normal(size=(200, 43))
+    with pytest.raises(ValueError, match=r"no epoch of \d+ gave a finite validation loss .*a lower ae.lr than 100000000.0"):
+        AutoencoderEmbedding(bottleneck=3, optimizer="sgd", lr=1e8, max_epochs=5, patience=2, progress=False).fit(X)

@@ -82,3 +82,26 @@ def test_predict_is_libsvms_vote(kernel, labels):
     expected = model.svc_.predict(model.scaler_.transform(rows))
     assert len(set(expected)) == len(labels)
     np.testing.assert_array_equal(model.predict(rows), expected)
+
+
+@pytest.mark.parametrize("rows, cap, k", [
+    (16003, 16000, 5),  # fewer rows left out than categories: no stratified split has room
+    (103, 100, 5),
+    (200, 10, 12),  # more categories than the subsample holds
+])
+def test_a_subsample_without_room_for_every_category_is_drawn_plainly(rows, cap, k):
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(rows, 3))
+    y = np.arange(rows) % k
+    X[:, 0] += 4 * (y % 2)  # the parity of the category is separable
+    model = BaselineSVM(max_train_rows=cap).fit(X, y)
+    assert model.svc_.support_vectors_.shape[0] <= cap
+    assert np.mean(model.predict(X) % 2 == y % 2) > 0.8  # chance 0.5
+
+
+def test_no_rows_to_predict_give_no_answers():
+    rng = np.random.default_rng(1)
+    X, y = rng.normal(size=(40, 3)), np.arange(40) % 2
+    model = BaselineSVM().fit(X, y)
+    empty = model.predict(np.empty((0, 3)))
+    assert empty.shape == (0,) and empty.dtype == model.classes_.dtype

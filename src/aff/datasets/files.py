@@ -42,7 +42,12 @@ def header(dataset_dir: str | Path, spec: Mapping) -> list[str]:
     if not first:
         raise DatasetError(path, "empty file; expected a header line naming the columns", line=1)
     names = [name.strip() for name in first]
-    return names[:-1] if names and names[-1] == "" else names  # a header that ends in the delimiter
+    names = names[:-1] if names and names[-1] == "" else names  # a header that ends in the delimiter
+    twice = next((name for i, name in enumerate(names) if name in names[:i]), None)
+    if twice is not None:  # a column read by name must be one column
+        raise DatasetError(path, f"the header names {twice!r} more than once; expected distinct column names",
+                           column=twice, line=1)
+    return names
 
 
 def require_columns(path: str | Path, names: Iterable[str], wanted: Iterable[str], what: str) -> None:

@@ -166,6 +166,9 @@ class AutoencoderEmbedding:
                 if waited >= self.patience:
                     break
         bar.close()
+        if best_state is None:  # every epoch's validation loss was NaN or infinite: training diverged
+            raise ValueError(f"autoencoder: no epoch of {epoch} gave a finite validation loss (the last: {val_loss}); "
+                             f"expected a training that converges: a lower ae.lr than {self.lr}")
         self.module_.load_state_dict(best_state)
         self.module_.eval()
         return self

@@ -122,9 +122,11 @@ class BaselineSVM(ClassifierMixin, BaseEstimator):
         self.scaler_ = StandardScaler().fit(X)
         Xs = self.scaler_.transform(X)
         if self.max_train_rows is not None and len(X) > self.max_train_rows:
-            # stratified, so that rare categories keep their share of the subsample
+            # stratified, so that rare categories keep their share of the subsample: that needs two
+            # rows of each and room for one of each on both sides of the split, else a plain draw
             _, counts = np.unique(y, return_counts=True)
-            stratify = y if counts.min() >= 2 else None
+            room = min(self.max_train_rows, len(X) - self.max_train_rows)
+            stratify = y if counts.min() >= 2 and len(counts) <= room else None
             Xs, _, y, _ = train_test_split(Xs, y, train_size=self.max_train_rows, stratify=stratify,
                                            random_state=self.random_state)
         # kernel cache of 1 GB (default 200 MB): fewer kernel recomputations on ~10^4 rows
@@ -144,7 +146,10 @@ class BaselineSVM(ClassifierMixin, BaseEstimator):
         differ from libsvm's in their last bits only (tests/test_learn_svm.py compares the two).
         """
         svc = self.svc_
-        Xs = self.scaler_.transform(np.asarray(X, dtype=np.float64))
+        X = np.asarray(X, dtype=np.float64)
+        if len(X) == 0:  # no rows to ask about (a split without test rows): no answers, as sklearn's scaler refuses
+            return svc.classes_[:0]
+        Xs = self.scaler_.transform(X)
         # libsvm's own coefficients and intercepts (-rho): for two classes sklearn shows them negated
         coef, intercept = svc._dual_coef_, svc._intercept_
         bounds = np.concatenate([[0], np.cumsum(svc.n_support_)])
