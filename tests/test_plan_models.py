@@ -263,6 +263,31 @@ def test_share_of_achievable_is_one_for_the_oracle_and_counts_by_object_type():
     assert np.isnan(summary.loc[("ball", "oracle"), "share_of_achievable"])  # nothing achievable
 
 
+def test_the_oracles_mean_steps_are_over_the_scenes_it_solves():
+    episodes = _episodes([("network/paper", 0, "box", True), ("network/paper", 1, "box", False),
+                          ("oracle", 0, "box", True), ("oracle", 1, "box", False)])
+    # the planner tried one action in both scenes; the oracle's two-action sequence solved one, and
+    # in the other no sequence succeeds, so it executed none
+    episodes.loc[episodes["policy"] == "oracle", "steps"] = [2, 0]
+    summary = closed_loop_summary(episodes).set_index(["object_type", "policy"])
+    assert summary.loc[("all", "oracle"), "mean_steps"] == 2.0
+    assert summary.loc[("all", "network/paper"), "mean_steps"] == 1.0  # a policy's: every episode
+    unsolved = closed_loop_summary(episodes[episodes["episode"] == 1]).set_index(["object_type", "policy"])
+    assert np.isnan(unsolved.loc[("all", "oracle"), "mean_steps"])
+
+
+def test_the_search_statistics_draw_from_a_stream_of_their_own():
+    from aff.plan.scenes import PLAN_STREAM, episode_scenes
+    from aff.plan.stage import SEARCH_STREAM
+
+    # SeedSequence pads with zeros: without the third word, the draw would be scene (0, 0)'s
+    scene = episode_scenes(0, 1, 1, ["box"])[0]
+    assert np.random.SeedSequence([0, PLAN_STREAM]).generate_state(4).tolist() == \
+        np.random.SeedSequence(scene.entropy).generate_state(4).tolist()
+    assert np.random.SeedSequence([0, PLAN_STREAM, SEARCH_STREAM]).generate_state(4).tolist() != \
+        np.random.SeedSequence(scene.entropy).generate_state(4).tolist()
+
+
 def test_a_policy_beating_the_oracle_is_refused():
     episodes = _episodes([("random", 0, "box", True), ("oracle", 0, "box", False)])
     with pytest.raises(UpperBoundViolated, match="1 episodes reached their goal where the oracle found no sequence"):

@@ -44,7 +44,9 @@ def closed_loop_summary(episodes: pd.DataFrame) -> pd.DataFrame:
     of ``episodes``, the oracle last), over the scenes whose object was seen at the start.
 
     ``achievable`` is the oracle's success rate on the same scenes and ``share_of_achievable``
-    the policy's success over it (NaN where nothing is achievable).
+    the policy's success over it (NaN where nothing is achievable). ``mean_steps`` counts the
+    actions executed per episode; the oracle's is over the scenes it solves, since in the others
+    no sequence succeeds and it executes none (a 0 there would read as a shorter plan).
     """
     check_upper_bound(episodes)
     policies = [*(p for p in dict.fromkeys(episodes["policy"]) if p != "oracle"), "oracle"]
@@ -58,6 +60,7 @@ def closed_loop_summary(episodes: pd.DataFrame) -> pd.DataFrame:
             for policy in policies:
                 e = scenes[scenes["policy"] == policy]
                 n, k = len(e), int(e["success"].sum())
+                stepped = e[e["success"].astype(bool)] if policy == "oracle" else e
                 low, high = wilson_interval(k, n)
                 rate = k / n if n else np.nan
                 rows.append(dict(goal=goal, object_type=object_type, policy=policy, episodes=n, successes=k,
@@ -65,7 +68,7 @@ def closed_loop_summary(episodes: pd.DataFrame) -> pd.DataFrame:
                                  share_of_achievable=rate / achievable if achievable > 0 else np.nan,
                                  pose_success_rate=float(e["pose_success"].mean()) if n else np.nan,
                                  no_plan_rate=float((e["outcome"] == "no_plan").mean()) if n else np.nan,
-                                 mean_steps=float(e["steps"].mean()) if n else np.nan,
+                                 mean_steps=float(stepped["steps"].mean()) if len(stepped) else np.nan,
                                  predicted_success=float(e["predicted_success"].mean()) if n else np.nan))
     return pd.DataFrame(rows)
 
@@ -122,6 +125,7 @@ def markdown(search: pd.DataFrame, summary: pd.DataFrame, cfg) -> str:
         "Success judged on the perceived features after each action; 95% Wilson intervals. "
         "`pose_success_rate`: the same goals judged on the simulator's ground-truth poses (a check on perception). "
         "`predicted_success` is the network's open-loop success probability of the first plan. "
+        "`mean_steps`: actions executed per episode; the oracle's over the scenes it solves. "
         "`fixed` repeats the action that matches the goal (for `gone`, the push towards the table edge "
         "nearest the object).",
         "",

@@ -29,13 +29,18 @@ from aff.plan.report import closed_loop_summary, log_to_mlflow, markdown
 from aff.plan.scenes import PLAN_STREAM, episode_scenes
 from aff.plan.search import NoPlanFound, PlanningPolicy, best_first, exhaustive, planner, success_probability
 
+# Third entropy word of the search statistics' draw of start states. SeedSequence pads its
+# entropy with zeros, so [seed, PLAN_STREAM] alone would be the stream of scene (goal 0,
+# episode 0); the closed loop's goal indices are small, so this word is no goal's.
+SEARCH_STREAM = 0x73656172  # "sear"
+
 
 def search_statistics(models: LearnedModels, goals, depth: int, thresholds, n_states: int, seed: int) -> pd.DataFrame:
     """Plans from test-split start states, for each goal and pruning threshold."""
     df = models.features
     test = df[df["split"] == "test"]
     pool = test if len(test) else df
-    rng = np.random.default_rng(np.random.SeedSequence([seed, PLAN_STREAM]))
+    rng = np.random.default_rng(np.random.SeedSequence([seed, PLAN_STREAM, SEARCH_STREAM]))
     cols = [f"init_{n}" for n in models.layout.names]
     starts = pool[cols].to_numpy(dtype=np.float64)[rng.permutation(len(pool))[:n_states]]
     # NaN threshold: no pruning (exhaustive) or none applicable (the SVM's one branch per action)
