@@ -37,6 +37,9 @@ class ShardTimings:
 
 def shard_plan(seed: int, shard: int, n: int, actions: list[str], objects: list[str]) -> tuple[list[str], list[str]]:
     """Balanced, shuffled (action, object) sequences of length ``n`` for one shard."""
+    # SeedSequence pads its entropy with zeros, so this is also interaction 0's stream
+    # ([seed, shard, 0]): the plan's shuffle and the first placement of a shard draw the same
+    # numbers. Left so: another word here would change every shard, and so every table.
     rng = np.random.default_rng(np.random.SeedSequence([seed, shard]))
     plan_actions = [actions[i % len(actions)] for i in range(n)]
     plan_objects = [objects[i % len(objects)] for i in range(n)]
