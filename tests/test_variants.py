@@ -77,6 +77,7 @@ def test_each_seed_of_a_study_is_its_own_run_whatever_learn_seed_the_command_lin
     ("sim.compression_level=9", "conf/experiment/<name>.yaml"),
     ("ae.bottleneck=3", "each job takes ae.bottleneck from its output path"),
     ("+sim.shard=1", "each job takes sim.shard from its output path"),
+    ("hydra.verbose=true", "gives each job its Hydra settings"),
 ])
 def test_an_override_no_job_would_see_is_refused_by_the_workflow(override, expected):
     with pytest.raises(ValueError, match=expected.replace("+", r"\+").replace(".", r"\.").replace("<", "<")):

@@ -15,7 +15,7 @@ runs are logged), runtime keys such as ``sim.compression_level``, and the keys a
 output path such as ``ae.bottleneck``) name no variant. ``exp_name``, ``paths.results`` and ``dataset``
 name another experiment folder rather than a variant, and ``dataset.dir`` where its data are read.
 The workflow's own overrides (``--config overrides=[...]``, a study's variants) may not name
-``experiment``, ``dataset``, runtime keys or the keys a job takes from its path: no job would
+``experiment``, ``dataset``, ``hydra.*``, runtime keys or the keys a job takes from its path: no job would
 see them (``check_workflow_overrides``). Where a key is given twice the last one wins, as in
 Hydra (``effective``).
 
@@ -69,8 +69,8 @@ def _wildcard_keys() -> set[str]:
 
 def check_workflow_overrides(overrides: Iterable[str]) -> None:
     """Refuse the overrides that would reach no job of the workflow: what it takes from its own
-    ``--config`` (``_WORKFLOW_KEYS``), the keys each job takes from its output path, and runtime
-    keys, which on a job's command line would enter its rerun trigger."""
+    ``--config`` (``_WORKFLOW_KEYS``), the keys each job takes from its output path, Hydra's own
+    keys, and runtime keys, which on a job's command line would enter its rerun trigger."""
     wildcards = _wildcard_keys()
     runtime = set(runtime_keys()) - wildcards
     for o in overrides:
@@ -83,6 +83,10 @@ def check_workflow_overrides(overrides: Iterable[str]) -> None:
             raise ValueError(f"override {o!r}: each job takes {key} from its output path, so no job would see it; "
                              "expected a change of the list the jobs come from (sim.n_shards, sweep.object_k, "
                              "sweep.bottleneck, bn.structures, dataset.folds)")
+        if key.startswith("hydra."):
+            raise ValueError(f"override {o!r}: the workflow gives each job its Hydra settings (hydra.run.dir) "
+                             "itself, so no job would see it; expected it on a stage's own command line "
+                             "(python -m aff.apps.<stage> ...)")
         if key in runtime:
             raise ValueError(f"override {o!r}: {key} is a runtime key (how a job runs, not what it writes), and "
                              "an override reaches a job only through its rerun trigger; expected it in the "
