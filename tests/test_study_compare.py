@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 from aff.study.compare import HEADLINE, StudyInputError, StudyRun, compare
-from aff.study.design import point_labels
+from aff.study.design import member_points
 
 # the headline numbers of issue 9 item 5, spelled out here (not read from the module under test)
 HEADLINE_KEYS = [
@@ -172,10 +172,10 @@ BASE_AT_7_3 = [dict(v, bn_object_acc=v["bn_object_acc"] + 0.2) for v in BASE]
 
 
 def _point_runs(tmp_path, per_point, points):
-    """The runs of a study at ``points``, labelled as the workflow labels them (``point_labels``)."""
+    """The runs of a study at ``points``, labelled as the workflow labels them (``member_points``)."""
     runs = []
     for variant in ("base", "pca"):
-        for label, point in point_labels(variant, points):
+        for label, point in member_points(variant, points):
             runs += [StudyRun(label, seed, _metrics(tmp_path / label / f"seed~{seed}" / "metrics.json", **values))
                      for seed, values in enumerate(per_point[point][variant])]
     return runs
@@ -213,8 +213,8 @@ def test_a_point_without_the_reference_is_refused(tmp_path):
 
 
 def test_a_study_of_one_point_labels_its_runs_by_variant_alone():
-    assert point_labels("pca", [[7, 3]]) == [("pca", (7, 3))]
-    assert point_labels("pca", [[7, 3], [5, 2]]) == [("pca@object_k~7/bottleneck~3", (7, 3)),
+    assert member_points("pca", [[7, 3]]) == [("pca", (7, 3))]
+    assert member_points("pca", [[7, 3], [5, 2]]) == [("pca@object_k~7/bottleneck~3", (7, 3)),
                                                      ("pca@object_k~5/bottleneck~2", (5, 2))]
 
 

@@ -20,7 +20,7 @@ import aff.code
 import aff.config
 import aff.preflight
 from aff import paths, schema, variants
-from aff.study.design import load_study, point_labels, study_dir, study_runs
+from aff.study.design import load_study, member_points, study_dir, study_runs
 
 EXPERIMENT = config["experiment"]
 # `--config dataset=<name>` is the Hydra override dataset=<name>: it picks the results folder
@@ -406,7 +406,7 @@ def study_members():
     """(variant, seed, metrics.json, closed_loop.csv or None) of every run at every point."""
     rows = []
     for variant, seed, o in RUNS:
-        for label, (k, b) in point_labels(variant, STUDY.points):
+        for label, (k, b) in member_points(variant, STUDY.points):
             rows.append((label, seed, o.paths.point(k, b).metrics, o.paths.closed_loop if STUDY.plan else None))
     return rows
 

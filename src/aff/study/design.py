@@ -28,7 +28,7 @@ def member_label(variant: str, point: str | None) -> str:
     return variant if point is None else f"{variant}{POINT_MARK}{point}"
 
 
-def point_labels(variant: str, points: Sequence[Sequence[int]]) -> list[tuple[str, tuple[int, int]]]:
+def member_points(variant: str, points: Sequence[Sequence[int]]) -> list[tuple[str, tuple[int, int]]]:
     """(label, (object_k, bottleneck)) of ``variant``'s runs at each of a study's ``points``."""
     several = len(points) > 1
     return [(member_label(variant, point_name(k, b) if several else None), (k, b)) for k, b in points]
