@@ -103,6 +103,38 @@ def test_retracted_arm_is_out_of_view(scene):
     np.testing.assert_array_equal(hidden, shown)
 
 
+def _full_render(scene, arm: bool = True):
+    """One render of every body, the table included, the arm drawn (or not) and its pixels masked:
+    what the camera's shortcuts (the table drawn once, the parked arm hidden) stand for."""
+    from aff.sim.camera import RangeCamera
+
+    plain = RangeCamera(scene.bc, scene.camera.model, scene.camera.near, scene.camera.far)
+    was = scene.robot.visible
+    scene.camera._show_static(True)
+    scene.robot.set_visible(arm)
+    try:
+        return plain.render_depth(exclude_bodies=(scene.robot.body,))
+    finally:
+        scene.camera._show_static(False)
+        scene.robot.set_visible(was)
+
+
+def test_a_camera_that_sees_the_parked_arm_gets_it_drawn_and_masked(scene):
+    assert not scene.robot.drawn_when_parked  # the default pose cannot see it: hidden, no pixel changes
+    # in front of the table, looking back at the robot, the camera sees the parked arm
+    seeing = Scene(compose("smoke", ["sim.camera.position=[0.9,0.3,0.6]", "sim.camera.target=[-0.2,0.0,0.05]"]).sim)
+    try:
+        assert seeing.robot.drawn_when_parked
+        seeing.reset("box_small", np.random.default_rng(0))
+        for _ in range(2):  # before an action, and after a push (parked again)
+            got = seeing.sense()
+            np.testing.assert_array_equal(np.isnan(got), np.isnan(_full_render(seeing)))
+            assert np.isnan(got).sum() > np.isnan(_full_render(seeing, arm=False)).sum()  # the arm's pixels
+            seeing.execute("push_left")
+    finally:
+        seeing.close()
+
+
 def test_ranges_back_to_points_land_on_the_table(scene):
     expected, on_box = _expected(scene)
     got = scene.sense()

@@ -98,7 +98,8 @@ class Robot(Section):
     retract_joints: Annotated[list[float], Field(min_length=7, max_length=7)] = [
         0.0, -1.76, 0.0, -3.0, 0.0, 2.2, 0.785]
     """joint angles (rad) of the retracted arm: folded up over its base with the hand tipped up
-    and back, out of the camera's view (tests/test_sim_camera.py checks it)"""
+    and back, out of the default camera's view (tests/test_sim_camera.py checks it); a camera
+    that sees it gets it drawn and masked in every image"""
     max_joint_force: Positive = 200.0
     """N (N m for revolute joints) the arm's motors may apply"""
     finger_force: Positive = 40.0

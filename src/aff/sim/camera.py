@@ -122,6 +122,11 @@ class RangeCamera:
         out[invalid] = np.nan
         return out
 
+    def draws(self, body: int) -> bool:
+        """Whether a render of the visible bodies, the static one left out, has a pixel of ``body``."""
+        _, seg = self._depth_and_segmentation()
+        return bool((seg == body).any())
+
     def may_show(self, hull: np.ndarray, beside=None) -> bool:
         """Whether a body within the convex hull of the points ``hull`` ((N, 3), table frame)
         may change a pixel of the range image, the static body and what lies in the box

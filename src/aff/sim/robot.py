@@ -77,6 +77,9 @@ class Panda:
         self._base_frame = (tuple(base_position), (0.0, 0.0, 0.0, 1.0))   # the fixed base's link frame
         self._drawn = set(self._visual_colours)
         self.asleep = False
+        # parked, the arm is hidden from the camera where that changes no pixel: the scene
+        # decides, once, by whether its camera sees the parked arm (aff.sim.world.Scene)
+        self.drawn_when_parked = False
 
     # ---- state -----------------------------------------------------------------------
     @property
@@ -107,9 +110,10 @@ class Panda:
         self._drawn = links
 
     def park(self, arm: tuple[float, ...]) -> None:
-        """Fold the arm to ``arm`` (rad), fingers closed, hidden from the camera and asleep."""
+        """Fold the arm to ``arm`` (rad), fingers closed, asleep, and hidden from the camera
+        unless ``drawn_when_parked``."""
         self.set_joints(arm, finger=0.0)
-        self.set_visible(False)
+        self.set_visible(self.drawn_when_parked)
         self._set_asleep(self.may_sleep)
 
     def set_joints(self, arm: tuple[float, ...], finger: float) -> None:

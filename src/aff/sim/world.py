@@ -98,6 +98,11 @@ class Scene:
         cam = cfg["camera"]
         # the table is the only visible body now (the arm is hidden): the camera draws it once
         self.camera = RangeCamera(bc, camera_model(cam), cam["near"], cam["far"], static_body=self.table)
+        # hiding the parked arm saves its meshes in every render, and changes no pixel only where
+        # the camera cannot see it (the default pose); a camera that sees it gets it drawn and
+        # masked, as while the hand holds a lift
+        self.robot.drawn_when_parked = self._parked_arm_seen()
+        self.robot.set_visible(self.robot.drawn_when_parked)
         self.object: int | None = None
         self.spec: ObjectSpec | None = None
         self.holding = False  # the hand holds the object up since the last lift
@@ -181,6 +186,17 @@ class Scene:
     # ---- used by the actions -------------------------------------------------------------
     def step(self) -> None:
         self.bc.stepSimulation()
+
+    def _parked_arm_seen(self) -> bool:
+        """Whether a render draws a pixel of the parked arm (conservatively: the table hidden).
+        Ray casts (``equiangular``) see its collision shapes drawn or not."""
+        if self.camera.model.model != "pinhole":
+            return False
+        self.robot.set_visible(True)
+        try:
+            return self.camera.draws(self.robot.body)
+        finally:
+            self.robot.set_visible(False)
 
     def retract_arm(self) -> None:
         """Fold the arm out of the camera's view (tests check that no pixel then sees it)."""
