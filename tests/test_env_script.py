@@ -27,3 +27,9 @@ def test_a_script_under_set_e_stops_where_the_set_up_fails():
     done = _bash(f"set -e; source {ENV_SH}; echo reached", AFF_PYTHON="/bin/false")
     assert done.returncode != 0
     assert "reached" not in done.stdout
+
+
+def test_a_cdpath_of_the_sourcing_shell_does_not_change_where_the_project_is():
+    # with CDPATH set, cd prints the folder it went to; env.sh must not take that as its root
+    done = _bash(f"cd {ENV_SH.parents[1]}; source tools/env.sh", AFF_PYTHON="/bin/false", CDPATH="/usr:.")
+    assert f"the environment in {ENV_SH.parents[1]}/.venv could not be set up" in done.stderr

@@ -12,7 +12,8 @@
 #   AFF_CONSTRAINTS  only with AFF_LOCK empty: pip constraints file; default:
 #                    constraints/this-machine.txt on a machine whose disk holds the CPU torch
 #                    wheel it pins, none elsewhere
-AFF_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# CDPATH empty and cd's output dropped: with CDPATH set, cd prints the folder it went to
+AFF_ROOT=$(CDPATH= cd -- "$(dirname -- "${BASH_SOURCE[0]}")/.." >/dev/null && pwd)
 AFF_VENV=${AFF_VENV:-$AFF_ROOT/.venv}
 
 # The set-up runs in a subshell with strict options of its own: this file is sourced, also into

@@ -13,7 +13,7 @@
 # tools/env.sh reinstalls from the new lock.
 set -euo pipefail
 
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+root=$(CDPATH= cd -- "$(dirname -- "${BASH_SOURCE[0]}")/.." >/dev/null && pwd)
 cd "$root"
 
 python=${AFF_PYTHON:-$(command -v python3.11 || command -v python3)}
