@@ -63,3 +63,18 @@ def test_the_pipelines_stages_run_the_code_they_should(tmp_path):
     (copy / "plan" / "search.py").write_text((copy / "plan" / "search.py").read_text() + "\nX = 1\n")
     assert code_hash("simulate", copy) == code_hash("simulate") and code_hash("plan", copy) != code_hash("plan")
     assert code_hash("oracle", copy) == code_hash("oracle")
+
+
+def test_every_rule_that_runs_an_app_reruns_when_its_code_changes():
+    """Snakemake's code trigger sees only a rule's command: each rule that runs an app needs
+    aff.code's hash among its params (``trigger(stage)`` holds it), or an edit never reruns it."""
+    import re
+
+    rules_dir = Path(__file__).resolve().parents[1] / "workflow" / "rules"
+    without = []
+    for path in sorted(rules_dir.glob("*.smk")):
+        for name, body in re.findall(r"^rule (\w+):\n((?:[ \t]+.*\n|\n)*)", path.read_text(), re.M):
+            if "aff.apps." in body or "app(" in body:
+                if "trigger(" not in body and "code_hash(" not in body:
+                    without.append(f"{path.name}: {name}")
+    assert without == []

@@ -60,6 +60,7 @@ rule feature_figures:
                 labels={"figure": what})
          for figure, what in zip(PAT.feature_figures, ("one cylinder", "mean of each object type"))],
     params:
+        cfg=trigger("feature_figures"),
         overrides=overrides("feature_figures"),
     log:
         PAT.log("feature_figures"),

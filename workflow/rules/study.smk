@@ -22,6 +22,8 @@ rule compare_study:
                                            for v, s, m, c in study_members()),
         reference=STUDY.reference,
         overrides=shlex.join([f"experiment={EXPERIMENT}", *config["overrides"]]),
+        # its code's hash (aff.code): Snakemake's own code trigger sees only the command
+        code=aff.code.code_hash("compare_study"),
     log:
         STUDY_DIR / "compare.log",
     threads: 1
