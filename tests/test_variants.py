@@ -181,3 +181,4 @@ def test_a_study_variant_that_does_not_compose_is_named(tmp_path, monkeypatch):
     with pytest.raises(ConfigError, match="variant odd") as err:
         design.study_runs("smoke", "bad")
     assert "Available options in 'ablation'" in str(err.value)
+

@@ -48,9 +48,8 @@ rule dataset_fold:
     conda:
         "../envs/aff.yaml"
     shell:
-        # a fixed hash seed, as learn_structure's: pgmpy's hill climbing breaks ties between equally
-        # scored graphs in the order of Python sets of strings
-        f"PYTHONHASHSEED=0 {app('dataset_fold', '++dataset.fold={wildcards.fold}', job='fold~{wildcards.fold}')}"
+        # the app fixes Python's hash seed itself, as learn_structure's (aff.apps.stage_app)
+        app("dataset_fold", "++dataset.fold={wildcards.fold}", job="fold~{wildcards.fold}")
 
 
 rule summarize_dataset:

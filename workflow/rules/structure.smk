@@ -49,10 +49,9 @@ rule learn_structure:
     conda:
         "../envs/aff.yaml"
     shell:
-        # pgmpy's hill climbing breaks ties between equally scored graphs (an edge and its reverse)
-        # in the order of Python sets, which follows the per-process hash seed of strings: the
-        # smoke run's graph came out three ways under four seeds. A fixed seed, the same graph.
-        f"PYTHONHASHSEED=0 {app('learn_structure', 'bn.structure={wildcards.structure}', job='{wildcards.structure}')}"
+        # the app fixes Python's hash seed itself (aff.apps.stage_app): pgmpy's hill climbing breaks
+        # ties in the order of sets of strings, and the smoke run's graph came out three ways under four seeds
+        app("learn_structure", "bn.structure={wildcards.structure}", job="{wildcards.structure}")
 
 
 rule compare_structures:

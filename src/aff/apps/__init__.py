@@ -29,12 +29,17 @@ THREADS_VAR = "OMP_NUM_THREADS"
 Main = Callable[[DictConfig, ExperimentPaths], None]
 
 
-def stage_app(main: Main | None = None, *, uses_torch: bool = False):
+def stage_app(main: Main | None = None, *, uses_torch: bool = False, fixed_hash_seed: bool = False):
     """``@stage_app`` (or ``@stage_app(uses_torch=True)``) over ``main(cfg, exp)``.
 
     ``uses_torch``: the stage computes with torch, which starts one inter-op and intra-op
     thread per core unless told; it is told ``$OMP_NUM_THREADS`` (imported only by the apps
     that need torch anyway, so the others start fast).
+
+    ``fixed_hash_seed``: the stage's results follow the order of Python's sets of strings
+    (pgmpy's hill climbing breaks ties between equally scored graphs in it), which follows the
+    process's hash seed: the app runs itself again with ``PYTHONHASHSEED=0`` unless it has it,
+    so a run by hand learns what the workflow's job does (``run_with_fixed_hash_seed``).
     """
     def decorate(fn: Main):
         @hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
@@ -46,16 +51,39 @@ def stage_app(main: Main | None = None, *, uses_torch: bool = False):
                 set_torch_threads()
             fn(cfg, exp)
 
-        return run
+        if not fixed_hash_seed:
+            return run
+
+        @functools.wraps(run)
+        def pinned() -> None:
+            run_with_fixed_hash_seed(_module_of(fn))
+            run()
+
+        return pinned
 
     return decorate if main is None else decorate(main)
 
 
-def _stage_of(fn: Main) -> str:
-    """The stage an app runs: its module's name (``aff.apps.learn_point``, also under ``python -m``)."""
+HASH_SEED = "0"
+
+
+def run_with_fixed_hash_seed(module: str) -> None:
+    """Replace this process by ``python -m <module>`` with the same arguments and
+    ``PYTHONHASHSEED=0``, unless it has that seed already (Python reads it only at start)."""
+    if os.environ.get("PYTHONHASHSEED") != HASH_SEED:
+        os.execve(sys.executable, [sys.executable, "-m", module, *sys.argv[1:]],
+                  {**os.environ, "PYTHONHASHSEED": HASH_SEED})
+
+
+def _module_of(fn: Main) -> str:
+    """The app's module (``aff.apps.learn_point``, also under ``python -m``, where it is ``__main__``)."""
     module = sys.modules[fn.__module__]
-    name = module.__spec__.name if module.__spec__ is not None else fn.__module__
-    return name.rsplit(".", 1)[-1]
+    return module.__spec__.name if module.__spec__ is not None else fn.__module__
+
+
+def _stage_of(fn: Main) -> str:
+    """The stage an app runs: its module's name."""
+    return _module_of(fn).rsplit(".", 1)[-1]
 
 
 def run_paths(stage: str, cfg: DictConfig) -> ExperimentPaths:

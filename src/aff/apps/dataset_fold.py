@@ -1,4 +1,5 @@
-"""One cross-validation fold of a dataset: ``python -m aff.apps.dataset_fold dataset=icub_hand_posture dataset.fold=0``.
+"""One cross-validation fold of a dataset: ``python -m aff.apps.dataset_fold dataset=icub_hand_posture ++dataset.fold=0``
+(``++``: a contract file sets no fold, so the key is added).
 
 Reads ``<results>/<dataset>/trials.parquet``; learns the nodes' states and the network of every
 structure of ``bn.structures`` on the rows of the other folds, asks every question of the
@@ -13,7 +14,7 @@ from aff.apps import stage_app
 from aff.paths import ExperimentPaths
 
 
-@stage_app
+@stage_app(fixed_hash_seed=True)
 def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     import pandas as pd
 

@@ -12,7 +12,7 @@ from aff.apps import stage_app
 from aff.paths import ExperimentPaths
 
 
-@stage_app
+@stage_app(fixed_hash_seed=True)
 def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     from aff.evaluate.structure import learn_structure, write_metrics
     from aff.evaluate.tracking import track_structure
