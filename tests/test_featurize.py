@@ -171,7 +171,9 @@ def test_the_gather_refuses_shards_featurized_alike_no_more_and_writes_nothing(t
     with pytest.raises(ShardError, match=r"other.parquet: featurized with the perception settings .*"
                                          r"\"median_size\": 3.*featurize them again"):
         gather_features([*files, other], out, 0.3, 0)
-    for bad, message in ((tmp_path / "missing.parquet", "not a readable shard features file"),
+    (tmp_path / "text.parquet").write_text("no Parquet file")
+    for bad, message in ((tmp_path / "missing.parquet", "does not exist; run the featurize stage first"),
+                         (tmp_path / "text.parquet", "not a readable shard features file"),
                          (three_shards[0], "no perception settings in its metadata")):  # a shard, not its features
         with pytest.raises(ShardError, match=message) as info:
             gather_features([files[0], bad], out, 0.3, 0)

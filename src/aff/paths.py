@@ -117,6 +117,15 @@ POINT_FIGURES = {
 }
 
 
+def required(path: Any, stage: str) -> Path:
+    """``path``, a file that ``stage`` writes; FileNotFoundError naming the stage to run first
+    where it is missing."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: missing; run the {stage} stage first")
+    return path
+
+
 def svm_file(name: str) -> str:
     return f"svm_{name}.joblib"
 

@@ -24,14 +24,14 @@ from aff.apps import stage_app  # noqa: E402
 from aff.data.atomic import write_figure  # noqa: E402
 from aff.data.features import POSITION_FEATURES, VISIBILITY_FEATURE, columns, feature_names, n_bins_of  # noqa: E402
 from aff.data.shards import OBJECT_TYPES  # noqa: E402
-from aff.paths import FEATURE_FIGURES, ExperimentPaths  # noqa: E402
+from aff.paths import FEATURE_FIGURES, ExperimentPaths, required  # noqa: E402
 
 GROUP_COLOURS = {"visibility": "tab:red", "position": "tab:blue", "shape": "tab:green"}
 
 
 def plot_feature_figures(features_path: str | os.PathLike, figures_dir: str | os.PathLike) -> list[Path]:
     """Draw both figures from the initial features; returns the files written."""
-    df = pd.read_parquet(features_path)
+    df = pd.read_parquet(required(features_path, "gather_features"))
     names = feature_names(n_bins_of(list(df.columns)))
     init = columns("init", names=names)
     cylinders = df[df.object_type.str.startswith("cylinder")].sort_values("interaction_id")

@@ -109,7 +109,7 @@ def _check_schema(pf: pq.ParquetFile, path: str | os.PathLike, columns: list[str
 def _open(path: str | os.PathLike) -> pq.ParquetFile:
     path = Path(path)
     if not path.is_file():
-        raise ShardError(f"{path}: shard file does not exist")
+        raise ShardError(f"{path}: shard file does not exist; run the simulate stage first")
     try:
         return pq.ParquetFile(path)
     except (OSError, pa.ArrowException) as exc:

@@ -21,7 +21,7 @@ from aff.learn.factored import read_node_table
 from aff.learn.nodes import nodes_with
 from aff.learn.structure import Edge, evaluate, fixed_edges
 from aff.markdown import table as markdown_table
-from aff.paths import STRUCTURE_FILES
+from aff.paths import STRUCTURE_FILES, required
 
 EDGES, FIGURE, METRICS = STRUCTURE_FILES  # edges.csv, dag.png, metrics.json
 
@@ -99,9 +99,10 @@ def _list(edges) -> str:
 
 def compare_structures(structure_dirs: Mapping[str, Path], states_path: str | os.PathLike) -> tuple[pd.DataFrame, str]:
     """(comparison table, structure.md) of the structures in ``structure_dirs`` (name -> folder)."""
-    description = json.loads(Path(states_path).read_text())["nodes"]
+    description = json.loads(required(states_path, "factor_nodes").read_text())["nodes"]
     roles = {n: d["role"] for n, d in description.items()}
-    metrics = {name: json.loads((Path(d) / METRICS).read_text()) for name, d in structure_dirs.items()}
+    metrics = {name: json.loads(required(Path(d) / METRICS, f"learn_structure (bn.structure={name})").read_text())
+               for name, d in structure_dirs.items()}
     edges = {name: {(r.source, r.target) for r in pd.read_csv(Path(d) / EDGES).itertuples()}
              for name, d in structure_dirs.items()}
     effect_nodes = nodes_with("effect", roles)

@@ -33,6 +33,7 @@ from aff.data.shards import ACTIONS
 from aff.learn.categories import effect_model, labels
 from aff.learn.inputs import action_index, read_features, train_mask, vanished
 from aff.learn.nodes import FACTORED_NODES
+from aff.paths import required
 
 VANISHED = "vanished"
 
@@ -105,8 +106,8 @@ def factor_nodes(features: str | os.PathLike, nodes_path: str | os.PathLike, sta
 def read_node_table(nodes_path: str | os.PathLike, states_path: str | os.PathLike) -> tuple[pd.DataFrame, dict[str, str], dict[str, int]]:
     """(node columns with ``split``, role per node, number of states per node), checked: every
     column named in the description, every value a state of its node."""
-    description = json.loads(open(states_path).read())["nodes"]
-    table = pd.read_parquet(nodes_path)
+    description = json.loads(required(states_path, "factor_nodes").read_text())["nodes"]
+    table = pd.read_parquet(required(nodes_path, "factor_nodes"))
     missing = [n for n in description if n not in table.columns]
     if missing or "split" not in table.columns:
         raise ValueError(f"{nodes_path}: column(s) {missing or ['split']} missing; expected split and {list(description)}")

@@ -64,7 +64,7 @@ def read_features(path: str | os.PathLike) -> pd.DataFrame:
     """The learning columns of the features file at ``path``, checked."""
     path = Path(path)
     if not path.is_file():
-        raise FeaturesError(f"{path}: features file does not exist")
+        raise FeaturesError(f"{path}: features file does not exist; run the gather_features stage first")
     try:
         names = pq.ParquetFile(path).schema_arrow.names
     except Exception as exc:  # pyarrow raises several types for a bad file

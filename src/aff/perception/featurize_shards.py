@@ -87,6 +87,8 @@ def gather_features(shard_feature_paths: list[str | os.PathLike], features_path:
         raise ValueError("no shard features to gather")
     tables, first = [], None
     for path in shard_feature_paths:
+        if not Path(path).is_file():
+            raise ShardError(f"{path}: shard features file does not exist; run the featurize stage first")
         try:
             table = pq.read_table(path)
         except (OSError, pa.ArrowException) as exc:

@@ -24,7 +24,7 @@ from aff.learn.bayesnet import AffordanceNetwork
 from aff.learn.categories import load_model, load_space_model, nearest_centre
 from aff.learn.inputs import action_index, effect_columns, object_columns, object_state_view, read_inputs, train_mask
 from aff.learn.svm import load_baseline
-from aff.paths import ExperimentPaths
+from aff.paths import ExperimentPaths, required
 from aff.plan.goals import FeatureLayout
 from aff.plan.model import (
     BoostedProba,
@@ -55,26 +55,20 @@ class LearnedModels:
     features: pd.DataFrame  # the learning columns of features.parquet
 
 
-def _require_file(path: Path, stage: str) -> Path:
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: missing; run the {stage} stage first")
-    return path
-
-
 def object_categorizer(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, object_set: str = "all"):
     """states (n, 43) -> object categories (n,), as the sweep point assigned them (object
     features of ``object_set``, standardised first when the point's K-means is)."""
     point = exp.point(object_k, bottleneck)
-    kmeans = load_model(_require_file(point.object_model, f"learn_point (object_k={object_k}, "
+    kmeans = load_model(required(point.object_model, f"learn_point (object_k={object_k}, "
                                                                   f"bottleneck={bottleneck})"))
     if space == "ae":
         from aff.learn.autoencoder import AutoencoderEmbedding
 
-        embed = AutoencoderEmbedding.load(_require_file(exp.ae_model(bottleneck),
+        embed = AutoencoderEmbedding.load(required(exp.ae_model(bottleneck),
                                                         f"learn_autoencoder (bottleneck={bottleneck})"),
                                           object_set).transform
     else:
-        embed = load_space_model(_require_file(point.object_space, "learn_point"), object_set).transform
+        embed = load_space_model(required(point.object_space, "learn_point"), object_set).transform
     nearest = nearest_centre(kmeans)
 
     def categorize(states: np.ndarray) -> np.ndarray:
@@ -121,7 +115,7 @@ class LearnedPoint:
         if model == "paper":
             effects = effect_prototypes(train_effects, train_labels, n_effects)
         else:
-            objects = (pd.read_parquet(_require_file(self.object_categories, "learn_point"))
+            objects = (pd.read_parquet(required(self.object_categories, "learn_point"))
                        .set_index("interaction_id")["object_category"].reindex(df["interaction_id"]))
             if objects.isna().any():
                 raise ValueError(f"{self.object_categories}: no object category for some interactions; "
@@ -167,16 +161,16 @@ def load_point(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str,
     features = exp.features
     df = read_inputs(features, inputs)
     names = tuple(c.removeprefix("init_") for c in object_columns(df))
-    effects_path = _require_file(exp.effect_categories, "learn_effects")
+    effects_path = required(exp.effect_categories, "learn_effects")
     categories = pd.read_parquet(effects_path).set_index("interaction_id")["effect_category"]
     labels = categories.reindex(df["interaction_id"])
     if labels.isna().any():
         raise ValueError(f"{effects_path}: no effect category for some interactions of {features}; "
                          "rerun the effects stage")
     point = exp.point(object_k, bottleneck)
-    network = AffordanceNetwork.load(_require_file(point.network, "learn_point"))
+    network = AffordanceNetwork.load(required(point.network, "learn_point"))
     categorize = object_categorizer(exp, object_k, bottleneck, space, inputs["object_set"])
-    svm = load_baseline(_require_file(exp.shared_svm(SVM_BASELINE), "learn_svm"), inputs)
+    svm = load_baseline(required(exp.shared_svm(SVM_BASELINE), "learn_svm"), inputs)
     one_hot = np.eye(len(ACTIONS))
     object_set = inputs["object_set"]
 
