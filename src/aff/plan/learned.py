@@ -60,12 +60,12 @@ def object_categorizer(exp: ExperimentPaths, object_k: int, bottleneck: int, spa
     features of ``object_set``, standardised first when the point's K-means is)."""
     point = exp.point(object_k, bottleneck)
     kmeans = load_model(required(point.object_model, f"learn_point (object_k={object_k}, "
-                                                                  f"bottleneck={bottleneck})"))
+                                                     f"bottleneck={bottleneck})"))
     if space == "ae":
         from aff.learn.autoencoder import AutoencoderEmbedding
 
         embed = AutoencoderEmbedding.load(required(exp.ae_model(bottleneck),
-                                                        f"learn_autoencoder (bottleneck={bottleneck})"),
+                                                   f"learn_autoencoder (bottleneck={bottleneck})"),
                                           object_set).transform
     else:
         embed = load_space_model(required(point.object_space, "learn_point"), object_set).transform
