@@ -329,7 +329,7 @@ def _markdown(stats, variants, seeds, metrics, reference, against, findings) -> 
         rows = [{"variant": v, "seeds": " ".join(map(str, seeds[v])),
                  **{m.short: _cell(stats[v][m.key], m) for m in in_group}} for v in variants]
         lines += [f"## {group}", "", markdown_table(pd.DataFrame(rows)), ""]
-    points = "" if list(against.values()) == [reference] * len(against) else " at the same point"
+    points = " at the same point" if set(against.values()) != {reference} else ""
     lines += [f"## What the variants show (against `{reference}`{points})", "", NOISE_RULE, ""]
     compared = [v for v in variants if v != against[v]]
     for variant in compared:
