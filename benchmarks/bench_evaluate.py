@@ -18,7 +18,7 @@ import pandas as pd
 from aff import track
 from aff.data.shards import ACTIONS
 from aff.evaluate import figures, queries, tables
-from aff.learn.bayesnet import AffordanceNetwork
+from aff.learn.bayesnet import AffordanceNetwork, effect_table
 
 
 def random_network(rng: np.random.Generator, k: int, e: int) -> AffordanceNetwork:
@@ -62,7 +62,7 @@ def main() -> None:
         figures.threshold_curves(answers, {q: 0.5 for q in queries.FULL_QUESTIONS}, np.linspace(0, 1, 51,
                                  endpoint=False), [0.33, 0.25, 0.15, 0.0], tmp / "curves.png")
         figures.confusion_matrices(point_tables, queries.FULL_QUESTIONS, tmp / "confusion.png")
-        figures.effect_heatmap(queries.effect_table(net), ACTIONS, tmp / "heatmap.png")
+        figures.effect_heatmap(effect_table(net, k, len(ACTIONS)), ACTIONS, tmp / "heatmap.png")
         timings["figures (5 PNG)"] = time.perf_counter() - start
 
         uri = f"sqlite:///{Path(folder) / 'mlflow.db'}"

@@ -42,7 +42,8 @@ def main(argv: list[str]) -> None:
         these = train & (action_index(df) == ACTIONS.index(action))
         model = boosted_trees().fit(starts[these], point.effect_labels[these])
         forest = FlatForest.of(model)
-        for n in BATCHES:
+        # a small experiment may have fewer train starts than the largest batch: each size once, as it is
+        for n in sorted({min(n, int(these.sum())) for n in BATCHES}):
             states = starts[these][:n]
             same = np.array_equal(model.predict_proba(states), forest.predict_proba(states))
             rows.append(dict(action=action, states=n, scikit_learn_ms=_ms_per_call(model.predict_proba, states),

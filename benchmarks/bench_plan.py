@@ -1,4 +1,5 @@
-"""Planning speed on a learned sweep point: search time and nodes per plan, closed-loop episodes/s.
+"""Planning speed on a learned sweep point: search time and nodes per plan, per search and
+threshold (the closed loop's time is the plan job's: ``benchmarks/bench_pipeline.py``).
 
     python benchmarks/bench_plan.py experiment=smoke [hydra overrides ...]
 

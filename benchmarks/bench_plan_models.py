@@ -1,5 +1,5 @@
-"""Which one-step model plans best: each improvement of ``plan.model=conditioned`` on its own,
-in the closed loop at the experiment's scale, against the oracle stage's bounds.
+"""Which one-step model plans best: each improvement of the ``conditioned`` model (one of
+``plan.models``) on its own, in the closed loop at the experiment's scale, against the oracle stage's bounds.
 
     python benchmarks/bench_plan_models.py experiment=paper [plan.episodes=50 ...]
 

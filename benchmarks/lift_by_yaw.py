@@ -88,7 +88,9 @@ def main(argv: list[str]) -> None:
     print("\nnearest train start, standardised features (quartiles):")
     for name, states in (("fresh small-box starts, test split", starts[~train & lifts]),
                          (f"after a failed lift from beyond {FAILS_FROM}, test split", finals[failed & ~train])):
-        print(f"  {name} ({len(states)}): {np.percentile(_nearest(states, starts[train]), [25, 50, 75]).round(2)}")
+        # a small experiment may have none (the smoke run has no small-box lift in its test split)
+        quartiles = np.percentile(_nearest(states, starts[train]), [25, 50, 75]).round(2) if len(states) else "none"
+        print(f"  {name} ({len(states)}): {quartiles}")
 
 
 if __name__ == "__main__":

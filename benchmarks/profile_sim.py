@@ -90,7 +90,9 @@ def install() -> None:
     _timed(robot_module.Panda, "set_hand_pose", "free moves")
     _timed(world.Scene, "retract_arm", "free moves", only_under="action set-up")
     _timed(robot_module.Panda, "move_hand", "contact moves")
-    _timed(robot_module.Panda, "drive_fingers", "contact moves")
+    # the code (d433b25) and the commits before 2a39716 name the finger move close_fingers
+    fingers = "drive_fingers" if hasattr(robot_module.Panda, "drive_fingers") else "close_fingers"
+    _timed(robot_module.Panda, fingers, "contact moves")
     _timed(world.Scene, "settle", "settle")
     _timed(range_codec, "encode", "encoding")
     dataset.encode = range_codec.encode
