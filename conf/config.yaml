@@ -26,9 +26,15 @@ defaults:
 hydra:
   job:
     chdir: false
+    config:
+      override_dirname:
+        # the keys that pick the experiment's folder itself (aff.variants.FOLDER_KEYS)
+        exclude_keys: [experiment, dataset, exp_name, paths.results, dataset.dir]
   # Deterministic folders, never timestamps; Snakemake rules point run.dir at their outputs.
+  # A stage run by hand with other overrides records its config in a folder named after them,
+  # never in the one of the workflow's job of that stage.
   run:
-    dir: ${paths.results}/${exp_name}/hydra/${hydra.job.name}
+    dir: ${paths.results}/${exp_name}/hydra/${hydra.job.name}/${hydra.job.override_dirname}
   sweep:
     dir: ${paths.results}/${exp_name}/hydra/multirun/${hydra.job.name}
     subdir: ${hydra.job.override_dirname}

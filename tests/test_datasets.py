@@ -15,7 +15,7 @@ from aff.datasets.files import DatasetError, check_headers
 from aff.datasets.folds import grouped_folds
 from aff.datasets.states import NodeStates
 from aff.learn.structure import Network
-from synthetic_datasets import EFFS_HEADER, VIEWS, icub_effect, write_icub, write_salvi
+from synthetic_datasets import EFFS_HEADER, SALVI_HEADER, VIEWS, icub_effect, write_icub, write_salvi
 
 pytestmark = pytest.mark.filterwarnings("ignore::FutureWarning")
 
@@ -230,6 +230,14 @@ def test_a_missing_column_is_named_with_its_file(icub):
         check_headers(dataset)
 
 
+@pytest.mark.parametrize("text, expected", [("", "empty file"), ("\nExp\tAction\n", "a blank line")])
+def test_a_file_without_a_header_on_its_first_line_is_refused(salvi, text, expected):
+    (salvi / "affdata.txt").write_text(text)
+    dataset, _ = contract("salvi_affordances", salvi)
+    with pytest.raises(DatasetError, match=rf"affdata.txt, line 1: {expected}; expected .*header line naming the columns"):
+        check_headers(dataset)
+
+
 def test_a_column_named_twice_in_a_header_is_named_before_the_import(icub):
     effs = icub / "all_effs.txt"
     header, rest = effs.read_text().split("\n", 1)
@@ -270,6 +278,19 @@ def test_a_non_numeric_descriptor_is_named_with_its_line(icub):
     (icub / "all_desc.txt").write_text("\n".join(lines) + "\n")
     dataset, _ = contract("icub_hand_posture", icub)
     with pytest.raises(DatasetError, match=r"all_desc.txt, column 'eccentricity', line 6: 'n/a' is not a number"):
+        importer.build(dataset, 0)
+
+
+@pytest.mark.parametrize("column, cell", [("ObjVel", ""), ("ObjVel", "NaN"), ("Color", "nan")])
+def test_a_missing_value_of_a_categorical_node_is_named_with_its_line(salvi, column, cell):
+    lines = (salvi / "affdata.txt").read_text().splitlines()
+    fields = lines[14].split("\t")
+    fields[SALVI_HEADER.index(column)] = cell
+    lines[14] = "\t".join(fields)
+    (salvi / "affdata.txt").write_text("\n".join(lines) + "\n")
+    dataset, _ = contract("salvi_affordances", salvi)
+    with pytest.raises(DatasetError, match=rf"affdata.txt, column '{column}', line 15: a missing value \('{cell}'\); "
+                                           r".* is categorical and needs a state in every row \(1 such rows\)"):
         importer.build(dataset, 0)
 
 

@@ -1,7 +1,10 @@
 """Variant folders: an override moves exactly the stages whose results it changes, names
 the folder after what changed them, and never takes over another variant's folder."""
 
+from pathlib import Path
+
 import pytest
+import yaml
 
 from aff import variants
 from aff.apps import job_paths
@@ -94,6 +97,15 @@ def test_a_dataset_run_moves_only_its_own_stages(overrides, stages):
     assert moved("dataset=icub_hand_posture", *overrides) == stages
 
 
+def test_overrides_valid_only_together_all_name_the_variant():
+    # a node switched to k-means needs its k and no bin edges: any two alone are no valid contract
+    switch = ("dataset.nodes.effect_x.method=kmeans", "~dataset.nodes.effect_x.edges=[-0.06,-0.025,0.025,0.06]",
+              "+dataset.nodes.effect_x.k=3")
+    run = variants.resolve("smoke", ["dataset=icub_hand_posture", *switch])
+    assert {stage for stage in STAGES if run.is_variant(stage)} == set(DATASET_STAGES)
+    assert run.stage_overrides["dataset_fold"] == tuple(sorted(switch))
+
+
 def test_a_logging_job_is_told_where_to_log_but_not_the_ui_port():
     given = ["tracking=server", "tracking.uri=http://h:1", "tracking.ui_port=5001", "ablation=pca", "trackingx=1"]
     assert variants.tracking_overrides(given) == ["tracking.uri=http://h:1", "tracking=server"]  # sorted
@@ -160,6 +172,8 @@ def test_unsafe_characters_do_not_make_paths():
     ("variants: {base: [], fast: [perception.batch_size=7]}\n", "study bad: variant fast", "a runtime key"),
     ("variants: {my-variant: []}\n", "study bad: variants[my-variant]", "matching"),
     ("variants: {base: []}\nreference: pca\n", "study bad: reference", r"one of its variants \['base'\]"),
+    ("variants: {base: [], s: [learn_seed=3]}\nseeds: [0]\n", "study bad: variant s",
+     r"no learn_seed: the study runs every variant with each of its seeds \[0\]"),
 ])
 def test_a_bad_study_names_its_key_and_what_was_expected(tmp_path, monkeypatch, text, key, expected):
     from aff.config import ConfigError
@@ -182,3 +196,29 @@ def test_a_study_variant_that_does_not_compose_is_named(tmp_path, monkeypatch):
         design.study_runs("smoke", "bad")
     assert "Available options in 'ablation'" in str(err.value)
 
+
+def _hand_run_dir(*overrides):
+    """Where ``python -m aff.apps.gather_features <overrides>`` has Hydra record its config."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+
+    from aff.config import CONF_DIR
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = hydra_compose(config_name="config", overrides=list(overrides), return_hydra_config=True)
+    cfg.hydra.job.name = "gather_features"
+    return Path(cfg.hydra.run.dir)
+
+
+def test_a_stage_run_by_hand_as_a_variant_keeps_off_the_workflow_jobs_hydra_record():
+    workflow_job = ExperimentPaths.from_config(compose("smoke", ["paths.results=out"])).hydra_dir("gather_features")
+    assert _hand_run_dir("experiment=smoke", "paths.results=out") == workflow_job  # the same job
+    assert _hand_run_dir("experiment=smoke", "paths.results=out", "perception.normal_neighbor=3") == \
+        workflow_job / "perception.normal_neighbor=3"
+
+
+def test_the_hydra_folder_leaves_out_exactly_the_keys_that_pick_the_experiment_folder():
+    from aff.config import CONF_DIR
+
+    hydra = yaml.safe_load((CONF_DIR / "config.yaml").read_text())["hydra"]
+    assert set(hydra["job"]["config"]["override_dirname"]["exclude_keys"]) == {"experiment", *variants.FOLDER_KEYS}

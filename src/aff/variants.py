@@ -38,7 +38,7 @@ RECORD = "variant.yaml"
 BASE = "base"  # the variant name of the experiment's own run
 # keys that pick the experiment folder itself (or where its data are read), not a variant within it;
 # dataset=<name> is conf/dataset/<name>.yaml, whose exp_name is the folder
-_EXPERIMENT_KEYS = ("exp_name", "paths.results", "dataset", "dataset.dir")
+FOLDER_KEYS = ("exp_name", "paths.results", "dataset", "dataset.dir")
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.=,+~\-\[\]]")
 
 
@@ -51,7 +51,8 @@ class VariantError(ValueError):
     """A variant folder that cannot be used as asked; names the folder and what disagrees."""
 
 
-def _key_of(override: str) -> str:
+def override_key(override: str) -> str:
+    """The key an override sets (``+a.b=1``, ``~a.b``: ``a.b``)."""
     return override.split("=", 1)[0].lstrip("+~")
 
 
@@ -59,7 +60,7 @@ def effective(overrides: Iterable[str]) -> list[str]:
     """The overrides as Hydra applies them, in one order: where a key is given twice the last
     one wins, as in Hydra; then sorted, since the order of distinct keys changes nothing and the
     same overrides typed in another order must make the same jobs and rerun triggers."""
-    last = {_key_of(o): o for o in overrides}
+    last = {override_key(o): o for o in overrides}
     return sorted(last.values())
 
 
@@ -74,7 +75,7 @@ def check_workflow_overrides(overrides: Iterable[str]) -> None:
     wildcards = _wildcard_keys()
     runtime = set(runtime_keys()) - wildcards
     for o in overrides:
-        key = _key_of(o)
+        key = override_key(o)
         if key in _WORKFLOW_KEYS:
             where = _WORKFLOW_KEYS[key]
             raise ValueError(f"override {o!r}: the workflow takes {key} from {where}, not from overrides; "
@@ -98,8 +99,8 @@ def split_overrides(overrides: Iterable[str]) -> tuple[list[str], list[str]]:
     ignored = set(runtime_keys()) | _wildcard_keys()
     variant, other = [], []
     for o in effective(overrides):
-        key = _key_of(o)
-        is_other = (key in ignored or key.startswith("hydra.") or is_tracking(o) or key in _EXPERIMENT_KEYS
+        key = override_key(o)
+        is_other = (key in ignored or key.startswith("hydra.") or is_tracking(o) or key in FOLDER_KEYS
                     or key == "experiment")
         (other if is_other else variant).append(o)
     return variant, other
@@ -108,7 +109,7 @@ def split_overrides(overrides: Iterable[str]) -> tuple[list[str], list[str]]:
 def is_tracking(override: str) -> bool:
     """An override of where runs are logged: the ``tracking`` group's option (``tracking=server``)
     or one of its keys."""
-    key = _key_of(override)
+    key = override_key(override)
     return key == "tracking" or key.startswith("tracking.")
 
 
@@ -116,13 +117,13 @@ def tracking_overrides(overrides: Iterable[str]) -> list[str]:
     """The overrides that say where runs are logged, less runtime keys such as
     ``tracking.ui_port``: they name no folder, yet a job that logs must be given them."""
     runtime = set(runtime_keys())
-    return [o for o in effective(overrides) if is_tracking(o) and _key_of(o) not in runtime]
+    return [o for o in effective(overrides) if is_tracking(o) and override_key(o) not in runtime]
 
 
 def folder_overrides(overrides: Iterable[str]) -> list[str]:
     """The overrides that pick the experiment folder itself (``exp_name``, ``paths.results``,
     ``dataset``) or where its data are read (``dataset.dir``)."""
-    return [o for o in effective(overrides) if _key_of(o) in _EXPERIMENT_KEYS]
+    return [o for o in effective(overrides) if override_key(o) in FOLDER_KEYS]
 
 
 def folder_name(overrides: Iterable[str]) -> str:
@@ -158,8 +159,9 @@ def resolve(experiment: str, overrides: Iterable[str]) -> Run:
     """The run of ``experiment`` with ``overrides``: which overrides change each stage's results.
 
     An override counts for a stage when leaving it out changes a key the stage's results
-    depend on; if the overrides interact so that the ones that count alone do not give the
-    same keys, the stage keeps them all.
+    depend on, or leaves no valid configuration (``+dataset.nodes.x.k=3`` beside
+    ``dataset.nodes.x.method=kmeans``); if the overrides interact so that the ones that count
+    alone do not give the same keys, the stage keeps them all.
     """
     compose = aff_config.composed
     variant, other = split_overrides(overrides)
@@ -168,15 +170,22 @@ def resolve(experiment: str, overrides: Iterable[str]) -> Run:
     base = compose(experiment, folder_keys)
     exp_dir = Path(cfg.paths.results) / cfg.exp_name
     stage_overrides: dict[str, tuple[str, ...]] = {}
+
+    def covered_with(some: Iterable[str], keys) -> dict | None:
+        """The stage's keys under only ``some`` of the overrides; None where those alone are no
+        valid configuration."""
+        try:
+            return aff_config.covered(compose(experiment, (*folder_keys, *some)), keys)
+        except aff_config.ConfigError:
+            return None
+
     for stage in aff_config.run_stages(cfg):
         keys = aff_config.depends_on(stage)
         wanted = aff_config.covered(cfg, keys)
         if wanted == aff_config.covered(base, keys):
             continue
-        counts = tuple(o for o in variant
-                       if aff_config.covered(compose(experiment, (*folder_keys, *(x for x in variant if x != o))),
-                                             keys) != wanted)
-        if aff_config.covered(compose(experiment, (*folder_keys, *counts)), keys) != wanted:
+        counts = tuple(o for o in variant if covered_with([x for x in variant if x != o], keys) != wanted)
+        if covered_with(counts, keys) != wanted:
             counts = tuple(variant)
         stage_overrides[stage] = counts
     return Run(experiment, tuple(variant), exp_dir, stage_overrides)

@@ -13,7 +13,9 @@ properties:
     type: array
     items:
       type: string
-      pattern: "^[+~]?[A-Za-z_][A-Za-z0-9_.]*=.*$"
+      # Hydra's override grammar: key=value, +key=value (add), ++key=value (add or set),
+      # ~key or ~key=value (delete)
+      pattern: "^((\\+\\+|[+~])?[A-Za-z_][A-Za-z0-9_.]*=.*|~[A-Za-z_][A-Za-z0-9_.]*)$"
     description: Hydra overrides, e.g. ["sim.n_shards=8", "seed=3"] or ["ablation=pca"]
     default: []
   dataset:

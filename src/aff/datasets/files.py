@@ -39,8 +39,10 @@ def header(dataset_dir: str | Path, spec: Mapping) -> list[str]:
         return list(spec["header"])
     with open(path, newline="") as fh:
         first = next(csv.reader(fh, delimiter=spec["delimiter"]), None)
-    if not first:
+    if first is None:
         raise DatasetError(path, "empty file; expected a header line naming the columns", line=1)
+    if not first:
+        raise DatasetError(path, "a blank line; expected the header line naming the columns first", line=1)
     names = [name.strip() for name in first]
     names = names[:-1] if names and names[-1] == "" else names  # a header that ends in the delimiter
     twice = next((name for i, name in enumerate(names) if name in names[:i]), None)

@@ -2,8 +2,9 @@
 
 Bad input is refused with the file, column and line (``DatasetError``), before anything is
 written: a column the contract names but the file lacks, an action the contract does not declare,
-a value that is no number where a node needs numbers, an entity of the trial table that no row of
-its descriptor table describes, a group column that leaves fewer groups than folds.
+a value that is no number where a node needs numbers, a missing value where a categorical node
+needs a state, an entity of the trial table that no row of its descriptor table describes, a
+group column that leaves fewer groups than folds.
 """
 
 from __future__ import annotations
@@ -43,6 +44,24 @@ def categorical_columns(dataset: Mapping) -> set[str]:
     return out
 
 
+# a cell that says nothing: empty, or what pandas and numpy write for a missing value
+_MISSING_TEXT = ("", "nan")
+
+
+def _values(table: pd.DataFrame, column: str, categorical: bool, what: str) -> np.ndarray:
+    """A column's values: its text cells for a categorical node, each a state (so none may be
+    missing: an empty cell would silently become a state of its own), else its numbers."""
+    if not categorical:
+        return _numbers(table, column, what)
+    missing = table[column].str.lower().isin(_MISSING_TEXT).to_numpy()
+    if missing.any():
+        row = int(np.flatnonzero(missing)[0])
+        raise DatasetError(table.attrs["path"], f"a missing value ({table[column].iloc[row]!r}); {what} is "
+                                                f"categorical and needs a state in every row ({int(missing.sum())} "
+                                                "such rows)", column=column, line=line_of(table, row))
+    return table[column].to_numpy()
+
+
 def _numbers(table: pd.DataFrame, column: str, what: str) -> np.ndarray:
     values = pd.to_numeric(table[column], errors="coerce")
     bad = values.isna().to_numpy() | ~np.isfinite(values.to_numpy(dtype=float))
@@ -62,7 +81,7 @@ def _descriptor_rows(dataset: Mapping, name: str, tables: Mapping[str, pd.DataFr
     out = pd.DataFrame({"entity": table[spec["key"]]})
     for column in group["columns"]:
         canonical = descriptor_column(name, column)
-        out[canonical] = table[column] if canonical in text else _numbers(table, column, f"descriptor group {name!r}")
+        out[canonical] = _values(table, column, canonical in text, f"descriptor group {name!r}")
     known = set(out["entity"])
     missing = ~trials[group["entity"]].isin(known).to_numpy()
     if missing.any():
@@ -109,13 +128,11 @@ def build(dataset: Mapping, seed: int) -> pd.DataFrame:
         if group["table"] is None:
             for column in group["columns"]:
                 canonical = descriptor_column(name, column)
-                frame[canonical] = (trials[column].to_numpy() if canonical in text
-                                    else _numbers(trials, column, f"descriptor group {name!r}"))
+                frame[canonical] = _values(trials, column, canonical in text, f"descriptor group {name!r}")
     for name, source in dataset["effects"].items():
         canonical = effect_column(name)
         if isinstance(source, str):
-            frame[canonical] = (trials[source].to_numpy() if canonical in text
-                                else _numbers(trials, source, f"effect column {name!r}"))
+            frame[canonical] = _values(trials, source, canonical in text, f"effect column {name!r}")
         else:
             final, initial = (_numbers(trials, c, f"effect column {name!r}") for c in source)
             frame[canonical] = final - initial

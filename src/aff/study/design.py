@@ -15,7 +15,7 @@ from pydantic import ValidationError
 from aff import config as aff_config
 from aff.paths import point_name
 from aff.schema import Study
-from aff.variants import check_workflow_overrides
+from aff.variants import check_workflow_overrides, override_key
 
 STUDY_DIR = aff_config.CONF_DIR / "study"
 # A study run's label in its comparison: the variant's name where the study has one point,
@@ -60,6 +60,12 @@ def load_study(name: str) -> Study:
             check_workflow_overrides(extra)
         except ValueError as exc:
             raise aff_config.ConfigError(f"study {name}: variant {variant}", extra, str(exc)) from None
+        # each run's learn_seed is the study's seed, given after the variant's overrides, so a
+        # variant's own would be overwritten and the variant silently be another's run
+        if any(override_key(o) == "learn_seed" for o in extra):
+            raise aff_config.ConfigError(f"study {name}: variant {variant}", extra,
+                                         f"no learn_seed: the study runs every variant with each of its seeds "
+                                         f"{study.seeds}; expected the seeds in its seeds list")
     return study
 
 
