@@ -4,7 +4,8 @@ Reads Snakemake's benchmark files (``s``: wall seconds, ``cpu_time``: CPU second
 job's processes) of runs of one experiment that differ only in ``sim.n_shards`` (more
 shards = more simulation seeds; shard i is the same at every size), found through the path
 registry and ``aff.variants`` (each size is a variant of the experiment, and a stage it does
-not change, such as ``track_init``, is the experiment's own). Run the pipeline at each size
+not change, such as ``track_init``, is the experiment's own; so are the shards and their
+features, which every size shares: each size counts its own shards' jobs). Run the pipeline at each size
 first, through ``benchmarks/snakemake_sampled.py`` (Snakemake's own sampling misses up to the
 last 30 s of a longer job's CPU time), then e.g.
 
@@ -47,10 +48,14 @@ def full_jobs(cfg, stage: str) -> int:
 def stage_jobs(experiment: str, overrides: list[str]) -> pd.DataFrame:
     """One row per benchmarked job of the run: stage, wall and CPU seconds."""
     exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
+    n_shards = aff.config.composed(experiment, tuple(overrides)).sim.n_shards
     rows = []
-    for stage in aff.config.STAGES:
+    for stage, spec in aff.config.STAGES.items():
         bench = exp.benchmark(stage)
-        files = [bench] if bench.is_file() else sorted(bench.with_suffix("").rglob("*.tsv"))
+        if "sim.shard" in spec["wildcards"]:  # the shards' folder holds those of every size: this size's own
+            files = [p for p in (exp.benchmark(stage, i) for i in range(n_shards)) if p.is_file()]
+        else:
+            files = [bench] if bench.is_file() else sorted(bench.with_suffix("").rglob("*.tsv"))
         for tsv in files:
             job = pd.read_csv(tsv, sep="\t").iloc[-1]
             rows.append({"stage": stage, "s": float(job["s"]), "cpu_s": float(job["cpu_time"])})

@@ -1,7 +1,8 @@
 """Wall time and peak memory of a pipeline run and of each rule, from what Snakemake recorded.
 
 Every rule writes a benchmark file (``results/<exp>/benchmarks/<rule>[/<wildcards>].tsv``:
-wall seconds and peak memory of each job); the pipeline's own wall time is read off the
+wall seconds and peak memory of each job; a variant with more shards adds its new shards' jobs
+to the experiment's own, as it adds the shards); the pipeline's own wall time is read off the
 newest Snakemake log of the run (``.snakemake/log/*.snakemake.log``: its first and last
 timestamps). Run the pipeline first (``bash tools/run-pipeline.sh``), then
 

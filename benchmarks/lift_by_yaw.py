@@ -54,7 +54,7 @@ def main(argv: list[str]) -> None:
     model = point.one_step("boosted", cfg.plan).network_model
     df = point.features
     poses = pd.concat([read_shard(path, columns=["interaction_id", "object_type", "pose_before", "pose_after"])[0]
-                       .to_pandas() for path in sorted(exp.shards_dir.glob("*.parquet"))])
+                       .to_pandas() for path in map(exp.shard, range(cfg.sim.n_shards))])
     poses = poses.set_index("interaction_id").reindex(df["interaction_id"])
     before = _yaw(np.stack(poses["pose_before"].to_numpy())[:, 3:])
     after = _yaw(np.stack(poses["pose_after"].to_numpy())[:, 3:])

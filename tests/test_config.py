@@ -132,8 +132,8 @@ BAD_VALUES = [
     ("tracking.uri=mlflow.db", "tracking.uri", "://"),
     ("exp_name=a-b", "exp_name", "matching"),
     ("+sim.camera.fov=40", "sim.camera.fov", "no such key; known keys: .*'near'"),
+    ("sim.shard=-1", "sim.shard", ">= 0"),  # any other index: shard i is the same at every sim.n_shards
     # across keys
-    ("sim.shard=2", "sim.shard", "below sim.n_shards = 2"),  # smoke has shards 0 and 1
     ("sim.camera.far=0.05", "sim.camera.far", "above sim.camera.near"),
     ("sim.camera.target=[-0.73,-0.77,0.0]", "sim.camera.target", "straight below or above"),
     ("sim.workspace.x_max=5.0", "sim.workspace.x_max", "inside the table"),
@@ -155,7 +155,7 @@ def test_bad_values_name_key_value_and_expectation(override, key, expected):
     assert f"config key {key!r} = " in str(err.value)
 
 
-THROUGH_HYDRA = ("sim.camera.height=1.5", "tracking.enabled=yes", "ae.lr=0", "+sim.camera.fov=40", "sim.shard=2")
+THROUGH_HYDRA = ("sim.camera.height=1.5", "tracking.enabled=yes", "ae.lr=0", "+sim.camera.fov=40", "sim.camera.far=0.05")
 
 
 @pytest.mark.parametrize("override, key, expected", [case for case in BAD_VALUES if case[0] in THROUGH_HYDRA])

@@ -233,6 +233,11 @@ EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 2, "gather_features
     (["perception.test_fraction=0.5"], {k: v for k, v in EVERYTHING.items()
                                         if k not in ("simulate", "scene_figure", "featurize", "oracle")}),
     (["sim.camera.noise_variance_cm2=0.3"], EVERYTHING),
+    # one more shard: only the new one simulated and featurized (into the experiment's own
+    # folders), then the gather of all three and everything after it; the same scenes for the
+    # oracle and the figure
+    (["sim.n_shards=3"], {**{k: v for k, v in EVERYTHING.items() if k not in ("scene_figure", "oracle")},
+                          "simulate": 1, "featurize": 1}),
     # a key given twice, the last value the experiment's own (smoke's plan.episodes is 1): nothing
     (["plan.episodes=2", "plan.episodes=1"], {}),
 ])

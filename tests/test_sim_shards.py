@@ -22,7 +22,8 @@ def shard_paths(tmp_path_factory):
     a = simulate_shard(_cfg(), 1, root / "a")
     b = simulate_shard(_cfg(), 1, root / "b")
     c = simulate_shard(_cfg("seed=5"), 1, root / "c")
-    return a, b, c
+    d = simulate_shard(_cfg("sim.n_shards=7"), 1, root / "d")  # shard 1 of a larger data set
+    return a, b, c, d
 
 
 @pytest.mark.slow  # simulates shards in PyBullet
@@ -54,8 +55,15 @@ def test_other_seed_different_rows(shard_paths):
     assert a.column("range_before").to_pylist() != c.column("range_before").to_pylist()
 
 
-def test_config_hash_ignores_the_shard_index_only():
+@pytest.mark.slow  # simulates shards in PyBullet
+def test_a_shard_is_the_same_bytes_whatever_the_number_of_shards(shard_paths):
+    assert shard_paths[3].read_bytes() == shard_paths[0].read_bytes()
+
+
+def test_config_hash_ignores_the_shard_index_and_the_number_of_shards():
     assert stage_hash(_cfg("sim.shard=0"), "simulate") == stage_hash(_cfg("sim.shard=1"), "simulate")
+    assert stage_hash(_cfg("sim.n_shards=7"), "simulate") == stage_hash(_cfg(), "simulate")
+    assert stage_hash(_cfg("sim.n_shards=7"), "gather_features") != stage_hash(_cfg(), "gather_features")
     assert stage_hash(_cfg(), "simulate") != stage_hash(_cfg("sim.actions_params.push_distance=0.2"), "simulate")
 
 
@@ -68,7 +76,7 @@ def test_plan_is_balanced_and_seeded():
     assert shard_plan(0, 4, 12, actions, objects) != (acts, objs)
 
 
-def test_shard_out_of_range_is_refused(tmp_path):
-    with pytest.raises(ValueError, match="n_shards"):
-        simulate_shard(_cfg(), 2, tmp_path)
+def test_a_negative_shard_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="shard -1: expected an index >= 0"):
+        simulate_shard(_cfg(), -1, tmp_path)
     assert not any(tmp_path.iterdir())

@@ -41,8 +41,9 @@ def moved(*overrides):
     (("perception.test_fraction=0.2",), EVERY_STAGE - {"simulate", "scene_figure", "featurize", "oracle", "track_init"}),
     (("sim.camera.noise_variance_cm2=0.3",), EVERY_STAGE - {"track_init"}),
     (("seed=3",), EVERY_STAGE - {"track_init"}),
-    # more or longer shards: more data for what learns, the same scenes for the oracle and the figure
-    (("sim.n_shards=3",), EVERY_STAGE - {"scene_figure", "oracle", "track_init"}),
+    # more shards: the same shards and more of them, so only the gather on; longer shards: new
+    # data for what learns; the same scenes for the oracle and the figure either way
+    (("sim.n_shards=3",), EVERY_STAGE - {"simulate", "featurize", "scene_figure", "oracle", "track_init"}),
     (("sim.interactions_per_shard=30",), EVERY_STAGE - {"scene_figure", "oracle", "track_init"}),
 ])
 def test_an_override_moves_exactly_the_stages_it_changes(overrides, stages):

@@ -44,9 +44,12 @@ SPLIT_KEYS = ("perception.test_fraction",)
 FEATURIZER_KEYS = tuple(key for key in (f"perception.{name}" for name in schema.Perception.model_fields)
                         if key not in SPLIT_KEYS)
 
-# What one simulated scene depends on: all of sim but the data set's size, which only the
-# simulate jobs and the gather read (the closed loop's scenes have seeds of their own, aff.plan.scenes).
+# What one simulated scene depends on: all of sim but the data set's size (the closed loop's
+# scenes have seeds of their own, aff.plan.scenes). A shard depends on its length too, but not on
+# how many shards there are: shard i is the same data at every sim.n_shards, which only the gather
+# reads, so more shards simulate only the new ones.
 SCENE_KEYS = tuple(f"sim.{name}" for name in schema.Sim.model_fields if name not in ("n_shards", "interactions_per_shard"))
+SHARD_KEYS = (*SCENE_KEYS, "sim.interactions_per_shard")
 
 # Keys each stage reads from the configuration (a section or a dotted key). ``wildcards``
 # are keys a Snakemake job gets from its output path instead (e.g. ``ae.bottleneck``): a
@@ -54,10 +57,10 @@ SCENE_KEYS = tuple(f"sim.{name}" for name in schema.Sim.model_fields if name not
 # ``upstream`` names the stages whose outputs a stage reads, so the keys its results
 # depend on are its own reads and those of its upstream stages.
 STAGES: dict[str, dict[str, tuple[str, ...]]] = {
-    "simulate": {"reads": ("seed", "sim"), "wildcards": ("sim.shard",), "upstream": ()},
+    "simulate": {"reads": ("seed", *SHARD_KEYS), "wildcards": ("sim.shard",), "upstream": ()},
     "scene_figure": {"reads": ("seed", *SCENE_KEYS), "wildcards": (), "upstream": ()},
     "featurize": {"reads": FEATURIZER_KEYS, "wildcards": ("sim.shard",), "upstream": ("simulate",)},
-    "gather_features": {"reads": ("seed", *SPLIT_KEYS), "wildcards": (), "upstream": ("featurize",)},
+    "gather_features": {"reads": ("seed", "sim.n_shards", *SPLIT_KEYS), "wildcards": (), "upstream": ("featurize",)},
     "feature_figures": {"reads": (), "wildcards": (), "upstream": ("gather_features",)},
     "learn_effects": {"reads": ("inputs.vanished_effect", "cluster.effect_k", "cluster.n_init", "cluster.max_iter",
                                 "cluster.seed"),
@@ -252,9 +255,6 @@ def _model_at(loc: tuple, model: Any) -> type[schema.Section] | None:
 def _check_across_keys(c: schema.Root) -> None:
     """The rules that relate several keys (each key's own type and range is the schema's)."""
     sim = c.sim
-    if sim.shard is not None:
-        require(sim.shard < sim.n_shards, "sim.shard", sim.shard,
-                f"null or an integer below sim.n_shards = {sim.n_shards}")
     for box, name in ((sim.table, "sim.table"), (sim.workspace, "sim.workspace"),
                       (c.perception.workspace, "perception.workspace")):
         for axis in ("x", "y"):

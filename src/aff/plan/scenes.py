@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 # Second entropy word of the closed-loop scene seeds: the simulator's shards use [seed, shard]
-# and [seed, shard, index] with shard < sim.n_shards, so planning scenes never repeat a training scene.
+# and [seed, shard, index] with shard indices far below it, so planning scenes never repeat a
+# training scene.
 PLAN_STREAM = 0x706C616E  # "plan"
 ALL_OBJECTS = "all"  # closed_loop.csv's object_type of the rows over every object type
 

@@ -50,8 +50,8 @@ def shard_plan(seed: int, shard: int, n: int, actions: list[str], objects: list[
 def simulate_shard(cfg, shard: int, shards_dir: str | Path, timings: ShardTimings | None = None) -> Path:
     """Simulate shard ``shard`` of ``cfg`` and write ``<shards_dir>/<shard>.parquet`` atomically."""
     sim = cfg.sim
-    if not 0 <= shard < sim.n_shards:
-        raise ValueError(f"shard {shard} out of range: sim.n_shards = {sim.n_shards}")
+    if shard < 0:  # any other index: shard i is the same data whatever sim.n_shards (aff.config.SHARD_KEYS)
+        raise ValueError(f"shard {shard}: expected an index >= 0")
     timings = timings if timings is not None else ShardTimings()
     n = int(sim.interactions_per_shard)
     seed = int(cfg.seed)
