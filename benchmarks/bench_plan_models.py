@@ -3,8 +3,9 @@
 
     python benchmarks/bench_plan_models.py experiment=paper [plan.episodes=50 ...]
 
-Needs the learning outputs of the experiment and its ``planning/oracle.csv`` (``snakemake
-results/<exp>/planning/oracle.csv``). Runs the network and SVM policies on the closed loop's
+Needs the learning outputs of the run (the experiment with the overrides given: a variant reads
+its own folders) and its ``planning/oracle.csv`` (``snakemake results/<exp>/planning/oracle.csv``,
+or the variant's). Runs the network and SVM policies on the closed loop's
 scenes with, cumulatively:
 
 - ``paper``: the category's mean effect, re-categorised, most probable branch sequence ([29]);
@@ -25,22 +26,18 @@ import time
 from dataclasses import replace
 
 import pandas as pd
+import plan_point
 
-from aff.config import compose, validate
-from aff.paths import ExperimentPaths
 from aff.plan.closed_loop import PlanningWorld, run_episode
 from aff.plan.goals import make_goals
-from aff.plan.learned import load_plan_point
 from aff.plan.scenes import episode_scenes
 from aff.plan.search import PlanningPolicy, best_first, most_likely_to_succeed
 
 
 def main(argv: list[str]) -> None:
-    overrides = [a for a in argv if "=" in a and not a.startswith("experiment=")]
-    experiment = next((a.split("=", 1)[1] for a in argv if a.startswith("experiment=")), "paper")
-    cfg = validate(compose(experiment, overrides))
-    plan, exp = cfg.plan, ExperimentPaths.from_config(cfg)
-    point = load_plan_point(exp, cfg)
+    # the run's own paths: a variant's oracle.csv holds its own scenes (plan.episodes, plan.goals)
+    cfg, exp, point = plan_point.from_argv(argv)
+    plan = cfg.plan
     models = {name: point.one_step(name, plan) for name in ("paper", "conditioned")}
 
     def most_probable(m, goal, origin, start, depth):

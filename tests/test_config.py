@@ -128,6 +128,7 @@ BAD_VALUES = [
     ("perception.median_size=4", "perception.median_size", "odd"),
     ("eval.latent_views=[[30]]", "eval.latent_views[0]", "at least 2 item"),
     ("sweep.bottleneck=[3,3]", "sweep.bottleneck", "each item at most once"),
+    ("plan.thresholds=[0.15,0.15]", "plan.thresholds", "each item at most once"),
     ("plan.goals=[left,upside_down]", "plan.goals[1]", "one of"),
     ("tracking.uri=mlflow.db", "tracking.uri", "://"),
     ("exp_name=a-b", "exp_name", "matching"),

@@ -205,6 +205,17 @@ def test_effect_categories_and_planning_read_the_views(ablated):
         load_point(exp, 4, 3, "pca", OmegaConf.merge(cfg.inputs, {"object_set": "all"}))
 
 
+
+def test_more_neighbours_than_an_action_has_train_rows_name_the_key(ablated):
+    from aff.plan.learned import load_point
+
+    cfg, exp = ablated
+    plan = OmegaConf.merge(cfg.plan, {"neighbours": 10**6})
+    with pytest.raises(ConfigError, match=r"config key 'plan.neighbours' = 1000000: expected at most \d+, the train "
+                                          r"interactions of the action with the fewest"):
+        load_point(exp, 4, 3, "pca", cfg.inputs).one_step("local", plan)
+
+
 ABLATIONS = {
     "pca": {"cluster.space": "pca"}, "raw": {"cluster.space": "raw"}, "standardized": {"cluster.standardize": True},
     "shape": {"inputs.object_set": "shape"}, "no_position": {"inputs.object_set": "no_position"},

@@ -461,13 +461,14 @@ class Plan(Section):
     threshold: Probability = 0.15
     """search pruning: only (action, effect) branches with p(e | o, a) > threshold are expanded;
     `threshold` is used in the closed loop, `thresholds` for the search statistics"""
-    thresholds: Annotated[list[Probability], Field(min_length=1)] = [0.0, 0.15, 0.25, 0.33]
+    thresholds: distinct_list(Probability) = [0.0, 0.15, 0.25, 0.33]
     search_states: Annotated[int, Field(ge=1)] = 200
     """test-split start states per goal for the search statistics (no simulation)"""
     episodes: Annotated[int, Field(ge=1)] = 50
     """closed-loop episodes per goal and policy, each on a fresh random scene"""
     replan: bool = True
-    """re-plan from the perceived state after every executed action (else run the plan open-loop)"""
+    """re-plan from the perceived state after every executed action; else open loop: the first
+    plan is executed to its end and the episode ends there (the goal judged after each action)"""
     discount: Annotated[float, Field(gt=0, le=1)] = 0.9
     """every model but paper: action sequences are ranked by their success probability with the
     mass that reaches the goal at step d weighted discount^(d - 1), so that a longer sequence wins

@@ -185,7 +185,9 @@ def run_episode(scene, perceive: Callable[[], np.ndarray], goal: Goal, policy: s
         elif policy == "fixed":
             action = fixed(origin)
         else:
-            if plan is None or replan or plan_step == len(plan):
+            if plan is not None and not replan and plan_step == len(plan.actions):
+                break  # open loop: the policy executes its first plan and no other
+            if plan is None or replan:
                 plan = planning.plan(goal, origin, state, depth - len(executed))
                 if plan is None:
                     outcome = "no_plan"

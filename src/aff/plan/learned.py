@@ -19,6 +19,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
+from aff.config import require
 from aff.data.shards import ACTIONS
 from aff.learn.bayesnet import AffordanceNetwork
 from aff.learn.categories import load_model, load_space_model, nearest_centre
@@ -134,6 +135,11 @@ class LearnedPoint:
         init = self.starts()[train]
         final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
         if model in ("local", "particles", "boosted"):
+            # how many train rows an action has is the data's, so this is checked here, not at snakemake -n
+            fewest = int(np.bincount(train_actions, minlength=len(ACTIONS)).min())
+            require(plan.neighbours <= fewest, "plan.neighbours", plan.neighbours,
+                    f"at most {fewest}, the train interactions of the action with the fewest (the {model} "
+                    "model's nearest neighbours are of the same action)")
             near = NearestEffects.fit(init, train_effects, train_labels, train_actions, len(ACTIONS), n_effects,
                                       plan.neighbours)
             particles = plan.particles if model in PARTICLE_MODELS else 0
