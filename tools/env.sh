@@ -1,6 +1,7 @@
 # Sourced by tools/run-pipeline.sh and tools/run-tests.sh: makes sure the project's
 # virtual environment exists and is current, then puts it first on PATH.
-#   AFF_VENV         where the environment lives (default: <project>/.venv)
+#   AFF_VENV         where the environment lives (default: <project>/.venv; a relative path is
+#                    relative to the current folder)
 #   AFF_PYTHON       interpreter to build it with (default: python3.11, else python3)
 #   AFF_LOCK         the exact lock to install (default: <project>/requirements.lock, written
 #                    by tools/lock.sh). On a machine whose /opt/wheels holds the CPU torch
@@ -15,6 +16,8 @@
 # CDPATH empty and cd's output dropped: with CDPATH set, cd prints the folder it went to
 AFF_ROOT=$(CDPATH= cd -- "$(dirname -- "${BASH_SOURCE[0]}")/.." >/dev/null && pwd)
 AFF_VENV=${AFF_VENV:-$AFF_ROOT/.venv}
+# relative to where the caller is: this file cds to the project before it returns
+case $AFF_VENV in /*) ;; *) AFF_VENV=$PWD/$AFF_VENV ;; esac
 
 # The set-up runs in a subshell with strict options of its own: this file is sourced, also into
 # an interactive shell (README, "On a SLURM cluster"), whose options it leaves as they were and
@@ -36,8 +39,14 @@ AFF_VENV=${AFF_VENV:-$AFF_ROOT/.venv}
         AFF_CONSTRAINTS=${_aff_local_torch:+$AFF_ROOT/constraints/this-machine.txt}
     fi
 
-    _aff_python=${AFF_PYTHON:-$(command -v python3.11 || command -v python3)}
-    if ! "$_aff_python" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+    _aff_is_311() { "$1" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; }
+    _aff_python=${AFF_PYTHON:-$(command -v python3.11 || command -v python3 || true)}
+    if [ -z "$_aff_python" ] || ! command -v "$_aff_python" >/dev/null; then
+        echo "aff needs Python 3.11, and ${_aff_python:-neither python3.11 nor python3} is no interpreter" \
+             "on this machine. Set AFF_PYTHON to a 3.11 interpreter." >&2
+        exit 1
+    fi
+    if ! _aff_is_311 "$_aff_python"; then
         echo "aff needs Python 3.11 (pybullet wheels stop at 3.11, Snakemake needs >= 3.11);" \
              "$_aff_python is $("$_aff_python" --version 2>&1). Set AFF_PYTHON to a 3.11 interpreter." >&2
         exit 1
@@ -50,7 +59,17 @@ AFF_VENV=${AFF_VENV:-$AFF_ROOT/.venv}
     _aff_stamp=$AFF_VENV/.aff-installed
     if [ ! -x "$AFF_VENV/bin/python" ] || [ "$(cat "$_aff_stamp" 2>/dev/null)" != "$_aff_want" ]; then
         echo "aff: setting up the environment in $AFF_VENV ($_aff_mode) ..." >&2
-        [ -x "$AFF_VENV/bin/python" ] || "$_aff_python" -m venv "$AFF_VENV"
+        if [ -x "$AFF_VENV/bin/python" ] && ! _aff_is_311 "$AFF_VENV/bin/python"; then
+            echo "aff: $AFF_VENV was made with $("$AFF_VENV/bin/python" --version 2>&1), not Python 3.11;" \
+                 "remove it (rm -rf $AFF_VENV) to have it made again, or set AFF_VENV elsewhere" >&2
+            exit 1
+        fi
+        # a venv whose making was interrupted has its python but no pip: made again, from empty
+        if [ ! -x "$AFF_VENV/bin/python" ]; then
+            "$_aff_python" -m venv "$AFF_VENV"
+        elif ! "$AFF_VENV/bin/python" -m pip --version >/dev/null 2>&1; then
+            "$_aff_python" -m venv --clear "$AFF_VENV"
+        fi
         _aff_pip=("$AFF_VENV/bin/python" -m pip --disable-pip-version-check)
         rm -f "$_aff_stamp"
         case $_aff_mode in
