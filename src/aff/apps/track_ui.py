@@ -4,7 +4,9 @@ Serves the store of ``tracking.uri`` / ``MLFLOW_TRACKING_URI`` / ``<project>/mlf
 (the same one the pipeline logs to, whatever the working directory) on
 ``tracking.ui_host``:``tracking.ui_port`` until interrupted, and prints the address of the
 experiment's page. Artifacts are read from where the runs put them (the experiments'
-absolute artifact locations).
+absolute artifact locations). A tracking server (``tracking=server``) serves its own UI, and
+MLflow cannot serve one over another server: then this prints the server's page of the
+experiment and starts nothing.
 """
 
 import os
@@ -19,8 +21,14 @@ from aff.paths import ExperimentPaths
 @stage_app
 def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     from aff import track
+    from aff.preflight import is_server
 
     uri, root = track.configured_store(cfg.tracking)
+    if is_server(uri):
+        _, experiment_id = track.ensure_experiment(cfg.exp_name, uri, root)
+        print(f"the tracking server {uri} serves the MLflow UI itself; experiment {cfg.exp_name}: "
+              f"{track.experiment_page(uri, experiment_id)}", file=sys.stderr, flush=True)
+        return
     command = [sys.executable, "-m", "mlflow", "server", "--backend-store-uri", uri,
                "--host", cfg.tracking.ui_host, "--port", str(cfg.tracking.ui_port), "--workers", "1"]
     if root is not None:
