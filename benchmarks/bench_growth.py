@@ -51,10 +51,10 @@ def stage_jobs(experiment: str, overrides: list[str]) -> pd.DataFrame:
     n_shards = aff.config.composed(experiment, tuple(overrides)).sim.n_shards
     rows = []
     for stage, spec in aff.config.STAGES.items():
-        bench = exp.benchmark(stage)
         if "sim.shard" in spec["wildcards"]:  # the shards' folder holds those of every size: this size's own
             files = [p for p in (exp.benchmark(stage, i) for i in range(n_shards)) if p.is_file()]
         else:
+            bench = exp.benchmark(stage)
             files = [bench] if bench.is_file() else sorted(bench.with_suffix("").rglob("*.tsv"))
         for tsv in files:
             job = pd.read_csv(tsv, sep="\t").iloc[-1]
