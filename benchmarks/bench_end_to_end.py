@@ -14,6 +14,12 @@ the old tree with ``git worktree add /tmp/e2e-oldsrc d433b25``, then
 Prints, per run, its start, Snakemake's wall time, the seconds of all jobs and of the simulate
 jobs (``bench_pipeline.stage_times``), and the ratio of this tree's mean wall time to the old
 tree's. The runs' folders stay in ``--scratch`` for ``bench_pipeline.py --directory``.
+
+``--side-by-side`` runs the two trees at once instead, each with ``-j1`` on one of the two
+cores, so that the machine's drift falls on both alike at every moment and not only on
+average. It measures the ratio of the trees' job time, not the ``-j2`` wall the issue names;
+the two differ by how well ``-j2`` packs each tree's jobs (each run's wall over half its job
+time, which the sequential runs print too).
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from __future__ import annotations
 import argparse
 import shutil
 import statistics
+from concurrent.futures import ThreadPoolExecutor
 from datetime import datetime
 from pathlib import Path
 
@@ -30,17 +37,37 @@ from bench_slurm import run
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_pipeline(tree: Path, folder: Path, experiment: str) -> dict:
-    """One run of ``tree``'s workflow from the empty ``folder`` (``bench_slurm.run``, which
-    stops at a failure); its wall time as Snakemake logged it, as ``bench_pipeline.py`` reads it."""
+def run_pipeline(tree: Path, folder: Path, experiment: str, cores: int = 2) -> dict:
+    """One run of ``tree``'s workflow from the empty ``folder`` on ``cores`` (``bench_slurm.run``,
+    which stops at a failure); its wall time as Snakemake logged it, as ``bench_pipeline.py``
+    reads it."""
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
     started = datetime.now()
-    run(folder, "-j2", experiment=experiment, tree=tree)
+    run(folder, f"-j{cores}", experiment=experiment, tree=tree)
     stages = stage_times(folder / "results" / experiment / "benchmarks")
     _, wall = last_run_wall_time(folder / ".snakemake" / "log", experiment)
     return {"start": started.strftime("%H:%M:%S"), "wall_s": wall,
             "jobs_s": float(stages["total_s"].sum()), "simulate_s": float(stages.loc["simulate", "total_s"])}
+
+
+def report(i: int, name: str, result: dict, cores: int) -> None:
+    print(f"run {i} {name}, from {result['start']}: {result['wall_s']:,.0f} s wall, {result['jobs_s']:,.0f} s of "
+          f"jobs (wall / jobs per core {result['wall_s'] * cores / result['jobs_s']:.3f}), simulate "
+          f"{result['simulate_s']:,.0f} s", flush=True)
+
+
+def side_by_side(trees: dict[str, Path], scratch: Path, experiment: str) -> None:
+    """Both trees at once, each on one core; the ratios of their job times and wall times."""
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        futures = {name: pool.submit(run_pipeline, tree, scratch / f"side-{name}", experiment, 1)
+                   for name, tree in trees.items()}
+        results = {name: future.result() for name, future in futures.items()}
+    for i, name in enumerate(results, 1):
+        report(i, name, results[name], cores=1)
+    old, new = results["old"], results["new"]
+    print(f"\nnew / old, side by side: jobs {new['jobs_s'] / old['jobs_s']:.3f}, simulate "
+          f"{new['simulate_s'] / old['simulate_s']:.3f}, wall {new['wall_s'] / old['wall_s']:.3f}")
 
 
 def main() -> None:
@@ -49,6 +76,8 @@ def main() -> None:
     parser.add_argument("--order", default="old,new,old", help="the runs, in order: old and new, comma-separated")
     parser.add_argument("--experiment", default="paper")
     parser.add_argument("--scratch", type=Path, default=Path("/tmp/e2e"))
+    parser.add_argument("--side-by-side", action="store_true",
+                        help="run the two trees at once, each with -j1, instead of --order with -j2")
     args = parser.parse_args()
     trees = {"old": args.old_tree.resolve(), "new": ROOT}
     order = args.order.split(",")
@@ -57,12 +86,14 @@ def main() -> None:
     if not (trees["old"] / "workflow" / "Snakefile").is_file() or not (trees["old"] / "src" / "aff").is_dir():
         raise SystemExit(f"{args.old_tree}: no workflow/Snakefile and src/aff there "
                          f"(make it with git worktree add {args.old_tree} d433b25)")
+    if args.side_by_side:
+        side_by_side(trees, args.scratch, args.experiment)
+        return
     runs = []
     for i, name in enumerate(order, 1):
         result = run_pipeline(trees[name], args.scratch / f"{i}-{name}", args.experiment)
         runs.append((name, result))
-        print(f"run {i} {name}, from {result['start']}: {result['wall_s']:,.0f} s wall, {result['jobs_s']:,.0f} s of "
-              f"jobs, simulate {result['simulate_s']:,.0f} s", flush=True)
+        report(i, name, result, cores=2)
     mean = {name: statistics.mean(r["wall_s"] for n, r in runs if n == name) for name in trees}
     print(f"\nmean wall: old {mean['old']:,.0f} s ({mean['old'] / 60:.1f} min), new {mean['new']:,.0f} s "
           f"({mean['new'] / 60:.1f} min); ratio new / old {mean['new'] / mean['old']:.3f}")
