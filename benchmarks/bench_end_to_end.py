@@ -73,11 +73,12 @@ def side_by_side(trees: dict[str, Path], scratch: Path, experiment: str) -> None
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("old_tree", type=Path, help="a checkout of the code to compare with (git worktree)")
-    parser.add_argument("--order", default="old,new,old", help="the runs, in order: old and new, comma-separated")
+    design = parser.add_mutually_exclusive_group()
+    design.add_argument("--order", default="old,new,old", help="the runs, in order: old and new, comma-separated")
+    design.add_argument("--side-by-side", action="store_true",
+                        help="run the two trees at once, each with -j1 (in --scratch/side-old and side-new)")
     parser.add_argument("--experiment", default="paper")
     parser.add_argument("--scratch", type=Path, default=Path("/tmp/e2e"))
-    parser.add_argument("--side-by-side", action="store_true",
-                        help="run the two trees at once, each with -j1, instead of --order with -j2")
     args = parser.parse_args()
     trees = {"old": args.old_tree.resolve(), "new": ROOT}
     order = args.order.split(",")
