@@ -24,8 +24,8 @@ def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     from aff.preflight import is_server
 
     uri, root = track.configured_store(cfg.tracking)
+    _, experiment_id = track.ensure_experiment(cfg.exp_name, uri, root)
     if is_server(uri):
-        _, experiment_id = track.ensure_experiment(cfg.exp_name, uri, root)
         print(f"the tracking server {uri} serves the MLflow UI itself; experiment {cfg.exp_name}: "
               f"{track.experiment_page(uri, experiment_id)}", file=sys.stderr, flush=True)
         return
@@ -34,7 +34,6 @@ def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     if root is not None:
         command += ["--default-artifact-root", root]
     ui = f"http://{cfg.tracking.ui_host}:{cfg.tracking.ui_port}"
-    _, experiment_id = track.ensure_experiment(cfg.exp_name, uri, root)
     # MLflow 3.18 opens an experiment on its GenAI page unless the address says otherwise
     print(f"MLflow UI on {ui} over {uri}; experiment {cfg.exp_name}: {track.experiment_page(ui, experiment_id)}",
           file=sys.stderr, flush=True)
