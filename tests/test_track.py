@@ -240,10 +240,12 @@ def _study_runs(tmp_path, members=STUDY):
 
     from aff.study.compare import HEADLINE, StudyRun
 
+    from aff.study.design import split_label
+
     runs = []
     for (label, seed), (variant, acc) in members.items():
         root = tmp_path / "exp" if variant == "base" else tmp_path / "exp" / "variants" / variant
-        path = root / "sweep" / POINT / "metrics.json"
+        path = root / "sweep" / (split_label(label)[1] or POINT) / "metrics.json"
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps({**{m.key: 0.6 for m in HEADLINE}, "bn_object_acc": acc, "n_test": 100.0}))
         runs.append(StudyRun(label, seed, path))
@@ -306,6 +308,24 @@ def test_a_study_rerun_replaces_its_run_and_drops_former_members(store, exp, stu
     assert "aff.study.mini" not in dropped and track.PARENT_TAG not in dropped
 
 
+def test_a_study_of_several_points_records_its_reference_variant(store, exp, tmp_path):
+    from omegaconf import OmegaConf
+
+    from aff.study.compare import compare
+    from aff.study.tracking import track_study
+
+    other = "object_k~5/bottleneck~3"
+    members = {(f"{label}@{point}", 0): (variant, acc) for point in (POINT, other)
+               for label, variant, acc in (("base", "base", 0.5), ("pca", "ablation=pca", 0.4))}
+    for (label, _), (variant, acc) in members.items():
+        log_variant(store, exp, variant, acc, point=label.split("@")[1])
+    runs = _study_runs(tmp_path, members)
+    cfg = OmegaConf.create({"exp_name": exp, "tracking": {"uri": store, "artifact_root": None}})
+    params = MlflowClient(store).get_run(track_study(cfg, "mini", runs, compare(runs, tmp_path / "study"))).data.params
+    assert params["reference"] == "base"  # not the first point's label
+    assert params["variants"] == " ".join(f"{v}@{p}" for p in (POINT, other) for v in ("base", "pca"))
+
+
 def test_a_study_run_needs_every_members_point_run(store, exp, tmp_path):
     from omegaconf import OmegaConf
 
@@ -315,7 +335,7 @@ def test_a_study_run_needs_every_members_point_run(store, exp, tmp_path):
     log_variant(store, exp, "base")
     runs = _study_runs(tmp_path, {("base", 0): STUDY["base", 0], ("pca", 0): STUDY["pca", 0]})
     cfg = OmegaConf.create({"exp_name": exp, "tracking": {"uri": store, "artifact_root": None}})
-    comparison = Comparison(pd.DataFrame({"variant": ["base", "pca"], "n_seeds": [1, 1]}), (), (), "", ())
+    comparison = Comparison("base", pd.DataFrame({"variant": ["base", "pca"], "n_seeds": [1, 1]}), (), (), "", ())
     with pytest.raises(LookupError, match="variant 'ablation=pca'"):
         track_study(cfg, "mini", runs, comparison)
     assert active_runs(store, exp, "study") == []

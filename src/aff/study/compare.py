@@ -88,9 +88,11 @@ _REQUIRED_KEYS = tuple(m.key for m in HEADLINE) + ("n_test",)
 
 @dataclass(frozen=True)
 class Comparison:
-    """What :func:`compare` wrote: the CSV's table, the metrics compared (headline plus planning),
-    the "what the variants show" sentences, the markdown, and the three paths."""
+    """What :func:`compare` wrote: the reference variant (without a point), the CSV's table, the
+    metrics compared (headline plus planning), the "what the variants show" sentences, the
+    markdown, and the three paths."""
 
+    reference: str
     table: pd.DataFrame
     metrics: tuple[Metric, ...]
     findings: tuple[str, ...]
@@ -430,4 +432,4 @@ def compare(runs: Sequence[StudyRun], out_dir: str | os.PathLike, *, reference: 
     write_figure(fig, paths[2], dpi=110, bbox_inches="tight")
     write_text(table.to_csv(index=False), paths[0])
     write_text(text, paths[1])
-    return Comparison(table, metrics, findings, text, paths)
+    return Comparison(reference, table, metrics, findings, text, paths)

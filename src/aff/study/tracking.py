@@ -74,8 +74,8 @@ def track_study(cfg: DictConfig, study: str, runs: Sequence[StudyRun], compariso
     """Log study ``study``'s parent run (see the module doc); return its run id."""
     uri, artifacts = track.configured_store(cfg.tracking)
     table = members(runs)
-    labels = comparison.table["variant"].tolist()  # the reference first
-    params = {"study": study, "reference": labels[0], "variants": " ".join(labels),
+    labels = comparison.table["variant"].tolist()
+    params = {"study": study, "reference": comparison.reference, "variants": " ".join(labels),
               "seeds": " ".join(map(str, sorted(table["seed"].unique())))}
     return track.log_study(cfg.exp_name, study, table, params, study_metrics(comparison),
                            [(path, "") for path in comparison.paths], uri=uri, artifact_location=artifacts)
