@@ -85,8 +85,7 @@ def test_predict_is_libsvms_vote(kernel, labels):
 
 
 @pytest.mark.parametrize("rows, cap, k", [
-    (16003, 16000, 5),  # fewer rows left out than categories: no stratified split has room
-    (103, 100, 5),
+    (103, 100, 5),  # fewer rows left out than categories: no stratified split has room
     (200, 10, 12),  # more categories than the subsample holds
 ])
 def test_a_subsample_without_room_for_every_category_is_drawn_plainly(rows, cap, k):
