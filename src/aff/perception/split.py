@@ -34,7 +34,13 @@ def split_labels(interaction_id: np.ndarray, action: np.ndarray, object_type: np
 
 def _apportion(fraction: float, counts: np.ndarray, tiebreak: np.ndarray) -> np.ndarray:
     """Test places per stratum: floor of each quota, then one more for the strata with
-    the largest remainders until round(fraction * total) are given (ties by ``tiebreak``)."""
+    the largest remainders until round(fraction * total) are given.
+
+    The remainders are floats: ones equal in exact arithmetic are ordered by their rounding
+    error (0.2 x 1,536 leaves 0.20000000000004547, 0.2 x 1,501 leaves 0.19999999999998863),
+    and only remainders equal as floats go by ``tiebreak``. Exact remainders would move test
+    places between such strata, and with them every table learned on the split, so this
+    stays; it is deterministic all the same."""
     quota = fraction * counts
     n_test = np.floor(quota).astype(np.int64)
     extra = int(np.floor(fraction * counts.sum() + 0.5)) - int(n_test.sum())
