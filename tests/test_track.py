@@ -239,7 +239,6 @@ def _study_runs(tmp_path, members=STUDY):
     import json
 
     from aff.study.compare import HEADLINE, StudyRun
-
     from aff.study.design import split_label
 
     runs = []
