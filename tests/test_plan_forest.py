@@ -27,7 +27,7 @@ def test_the_flat_forest_gives_scikit_learns_probabilities_to_the_bit(n_classes,
     states = rng.normal(scale=1.5, size=(40, 6))
     states[::5, 2] = np.nan  # a missing value where the trees never saw one, too
     # values exactly at split thresholds, which go left
-    inner = np.flatnonzero(forest.left != np.arange(len(forest.left)))[:40]
+    inner = np.flatnonzero(forest.children[:, 0] != np.arange(len(forest.children)))[:40]
     at_threshold = np.zeros((len(inner), 6))
     at_threshold[np.arange(len(inner)), forest.feature[inner]] = forest.threshold[inner]
     for batch in (states[:1], states[:7], states, at_threshold):

@@ -1,10 +1,10 @@
 """A fitted ``HistGradientBoostingClassifier``'s trees as flat arrays, for a few states at a time.
 
 The planner asks the lift's trees about 5-20 states per call, thousands of times per closed
-loop. scikit-learn walks its 200 iterations x 5 classes of trees one by one in Python, 11-14 ms
+loop. scikit-learn walks its 200 iterations x 5 classes of trees one by one in Python, 6-11 ms
 a call for 1-20 states; here every (state, tree) pair steps down its tree at once in numpy,
-0.4 ms for one state and 4.7 ms for 20, though slower from about 80 states on (17 against 15 ms
-for 100; ``benchmarks/bench_forest.py``, the paper run's lift trees). The answer is
+0.2 ms for one state and 1.8 ms for 20, and about scikit-learn's time for 100 (11-13 ms;
+``benchmarks/bench_forest.py``, the paper run's lift trees, docs/planning-measurements.md). The answer is
 scikit-learn's to the bit: the same comparisons (a missing value goes where the split sends
 missing values), the leaves' values added to the baseline in the order of the iterations, and
 scikit-learn's own loss turning the sums into probabilities.
@@ -30,8 +30,7 @@ class FlatForest:
     feature: np.ndarray
     threshold: np.ndarray
     missing_left: np.ndarray
-    left: np.ndarray
-    right: np.ndarray
+    children: np.ndarray  # (nodes, 2): left, right; one gather finds either
     value: np.ndarray
     baseline: np.ndarray  # (1, trees per iteration)
     loss: object  # the classifier's, raw sums -> probabilities
@@ -50,8 +49,8 @@ class FlatForest:
         return cls(classes_=model.classes_, roots=roots, feature=nodes["feature_idx"].astype(np.intp),
                    threshold=nodes["num_threshold"].astype(np.float64),
                    missing_left=nodes["missing_go_to_left"].astype(bool),
-                   left=np.where(leaf, own, nodes["left"] + offset).astype(np.intp),
-                   right=np.where(leaf, own, nodes["right"] + offset).astype(np.intp),
+                   children=np.stack([np.where(leaf, own, nodes["left"] + offset),
+                                      np.where(leaf, own, nodes["right"] + offset)], axis=1).astype(np.intp),
                    value=nodes["value"].astype(np.float64),
                    baseline=np.asarray(model._baseline_prediction, dtype=np.float64), loss=model._loss)
 
@@ -59,14 +58,15 @@ class FlatForest:
         """(n, trees per iteration): the baseline plus every iteration's leaf value, in order."""
         states = np.asarray(states, dtype=np.float64)  # scikit-learn compares in float64 too
         n, per_iteration = len(states), self.baseline.shape[1]
+        flat, children = states.ravel(), self.children.ravel()
         node = np.tile(self.roots, n)
-        row = np.repeat(np.arange(n), len(self.roots))
+        row_start = np.repeat(np.arange(n) * states.shape[1], len(self.roots))  # of each pair's state in flat
         walking = np.arange(len(node))  # the pairs not yet at a leaf
         while len(walking):
             at = node[walking]
-            x = states[row[walking], self.feature[at]]
-            go_left = (x <= self.threshold[at]) | (np.isnan(x) & self.missing_left[at])
-            step = np.where(go_left, self.left[at], self.right[at])
+            x = flat[row_start[walking] + self.feature[at]]
+            go_right = ~((x <= self.threshold[at]) | (np.isnan(x) & self.missing_left[at]))
+            step = children[2 * at + go_right]
             node[walking] = step
             walking = walking[step != at]
         leaves = self.value[node].reshape(n, len(self.roots) // per_iteration, per_iteration)
