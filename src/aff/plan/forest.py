@@ -3,11 +3,11 @@
 The planner asks the lift's trees about 5-20 states per call, thousands of times per closed
 loop. scikit-learn walks its 200 iterations x 5 classes of trees one by one in Python, 6-11 ms
 a call for 1-20 states; here every (state, tree) pair steps down its tree at once in numpy,
-0.2 ms for one state and 1.8 ms for 20, and about scikit-learn's time for 100 (11-13 ms;
-``benchmarks/bench_forest.py``, the paper run's lift trees, docs/planning-measurements.md). The answer is
-scikit-learn's to the bit: the same comparisons (a missing value goes where the split sends
-missing values), the leaves' values added to the baseline in the order of the iterations, and
-scikit-learn's own loss turning the sums into probabilities.
+0.2 ms for one state and 1.8 ms for 20, and for 100 about as long as scikit-learn (11-13 ms
+each; ``benchmarks/bench_forest.py``, the paper run's lift trees, docs/planning-measurements.md).
+The answer is scikit-learn's to the bit: the same comparisons (a missing value goes where the
+split sends missing values), the leaves' values added to the baseline in the order of the
+iterations, and scikit-learn's own loss turning the sums into probabilities.
 
 It reads the classifier's fitted trees (``_predictors``, ``_baseline_prediction``, ``_loss``),
 which scikit-learn does not promise to keep: ``tests/test_plan_forest.py`` checks the answer
