@@ -311,11 +311,11 @@ def test_a_study_of_several_points_records_its_reference_variant(store, exp, tmp
     from omegaconf import OmegaConf
 
     from aff.study.compare import compare
-    from aff.study.design import split_label
+    from aff.study.design import member_label, split_label
     from aff.study.tracking import track_study
 
     other = "object_k~5/bottleneck~3"
-    members = {(f"{label}@{point}", 0): (variant, acc) for point in (POINT, other)
+    members = {(member_label(label, point), 0): (variant, acc) for point in (POINT, other)
                for label, variant, acc in (("base", "base", 0.5), ("pca", "ablation=pca", 0.4))}
     for (label, _), (variant, acc) in members.items():
         log_variant(store, exp, variant, acc, point=split_label(label)[1])
@@ -323,7 +323,7 @@ def test_a_study_of_several_points_records_its_reference_variant(store, exp, tmp
     cfg = OmegaConf.create({"exp_name": exp, "tracking": {"uri": store, "artifact_root": None}})
     params = MlflowClient(store).get_run(track_study(cfg, "mini", runs, compare(runs, tmp_path / "study"))).data.params
     assert params["reference"] == "base"  # not the first point's label
-    assert params["variants"] == " ".join(f"{v}@{p}" for p in (POINT, other) for v in ("base", "pca"))
+    assert params["variants"] == " ".join(member_label(v, p) for p in (POINT, other) for v in ("base", "pca"))
 
 
 def test_a_study_run_needs_every_members_point_run(store, exp, tmp_path):
