@@ -25,26 +25,38 @@ time, which the sequential runs print too).
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
+import signal
 import statistics
-from concurrent.futures import ThreadPoolExecutor
+import subprocess
+import time
 from datetime import datetime
 from pathlib import Path
 
 from bench_pipeline import last_run_wall_time, stage_times
-from bench_slurm import run
+from bench_slurm import run, snakemake_command
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_pipeline(tree: Path, folder: Path, experiment: str, cores: int = 2) -> dict:
-    """One run of ``tree``'s workflow from the empty ``folder`` on ``cores`` (``bench_slurm.run``,
-    which stops at a failure); its wall time as Snakemake logged it, as ``bench_pipeline.py``
-    reads it."""
+def empty(folder: Path) -> Path:
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
+    return folder
+
+
+def run_pipeline(tree: Path, folder: Path, experiment: str) -> dict:
+    """One run of ``tree``'s workflow from the empty ``folder`` with ``-j2`` (``bench_slurm.run``,
+    which stops at a failure); its figures (``measured``)."""
     started = datetime.now()
-    run(folder, f"-j{cores}", experiment=experiment, tree=tree)
+    run(empty(folder), "-j2", experiment=experiment, tree=tree)
+    return measured(folder, experiment, started)
+
+
+def measured(folder: Path, experiment: str, started: datetime) -> dict:
+    """A finished run's start, its wall time as Snakemake logged it (as ``bench_pipeline.py``
+    reads it) and the seconds of its jobs and of its simulate jobs."""
     stages = stage_times(folder / "results" / experiment / "benchmarks")
     _, wall = last_run_wall_time(folder / ".snakemake" / "log", experiment)
     return {"start": started.strftime("%H:%M:%S"), "wall_s": wall,
@@ -57,12 +69,34 @@ def report(i: int, name: str, result: dict, cores: int) -> None:
           f"{result['simulate_s']:,.0f} s", flush=True)
 
 
-def side_by_side(trees: dict[str, Path], scratch: Path, experiment: str) -> None:
-    """Both trees at once, each on one core; the ratios of their job times and wall times."""
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        futures = {name: pool.submit(run_pipeline, tree, scratch / f"side-{name}", experiment, 1)
-                   for name, tree in trees.items()}
-        results = {name: future.result() for name, future in futures.items()}
+def side_by_side(trees: dict[str, Path], scratch: Path, experiment: str, poll_s: float = 5.0) -> None:
+    """Both trees at once, each with ``-j1`` in ``scratch/side-<name>`` (Snakemake's stderr in
+    ``side-<name>.stderr``); the ratios of their job times and wall times. When one run fails
+    the other is stopped, its jobs with it, and the failure is reported at once."""
+    started = datetime.now()
+    runs = {}
+    try:
+        for name, tree in trees.items():
+            command, env = snakemake_command(empty(scratch / f"side-{name}"), "-j1", experiment=experiment, tree=tree)
+            with open(scratch / f"side-{name}.stderr", "w") as stderr:
+                # a session of its own: stopping the run stops its jobs too
+                runs[name] = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=stderr,
+                                              start_new_session=True)
+        while True:
+            failed = [name for name, process in runs.items() if process.poll()]  # None: running, 0: done
+            if failed:
+                error = (scratch / f"side-{failed[0]}.stderr").read_text()[-4000:]
+                raise SystemExit(f"the {failed[0]} tree's run failed in {scratch / f'side-{failed[0]}'} "
+                                 f"(the other, if still running, is stopped):\n{error}")
+            if all(process.returncode == 0 for process in runs.values()):
+                break
+            time.sleep(poll_s)
+    finally:
+        for process in runs.values():
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGTERM)
+                process.wait()
+    results = {name: measured(scratch / f"side-{name}", experiment, started) for name in trees}
     for i, name in enumerate(results, 1):
         report(i, name, results[name], cores=1)
     old, new = results["old"], results["new"]

@@ -45,17 +45,23 @@ def _time(stamp: str) -> datetime:
     return datetime.strptime(" ".join(stamp.split()), "%a %b %d %H:%M:%S %Y")
 
 
-def run(workdir: Path, *args: str, experiment: str, tree: Path = ROOT) -> float:
-    """Wall seconds of one Snakemake run of ``experiment`` in ``workdir`` (a fresh folder), with
-    the Snakefile and ``src`` of ``tree`` (another checkout: ``bench_end_to_end.py``)."""
+def snakemake_command(workdir: Path, *args: str, experiment: str, tree: Path = ROOT) -> tuple[list[str], dict]:
+    """The command line and environment of a Snakemake run of ``experiment`` in ``workdir``, with
+    the Snakefile and ``src`` of ``tree`` (another checkout: ``bench_end_to_end.py``) and the
+    folder's own SQLite store."""
     env = {**os.environ, "MLFLOW_TRACKING_URI": f"sqlite:///{workdir / 'mlflow.db'}",
            "PYTHONPATH": os.pathsep.join(filter(None, [str(tree / "src"), os.environ.get("PYTHONPATH")])),
            # the jobs' commands call `python`: this interpreter's, whatever PATH the caller has
            "PATH": os.pathsep.join(filter(None, [str(Path(sys.executable).parent), os.environ.get("PATH")]))}
-    snakemake = [sys.executable, "-m", "snakemake", "-s", str(tree / "workflow" / "Snakefile")]
+    return ([sys.executable, "-m", "snakemake", "-s", str(tree / "workflow" / "Snakefile"), "--directory",
+             str(workdir), *args, "--config", f"experiment={experiment}"], env)
+
+
+def run(workdir: Path, *args: str, experiment: str, tree: Path = ROOT) -> float:
+    """Wall seconds of one Snakemake run (``snakemake_command``) in the fresh folder ``workdir``."""
+    command, env = snakemake_command(workdir, *args, experiment=experiment, tree=tree)
     start = time.monotonic()
-    done = subprocess.run([*snakemake, "--directory", str(workdir), *args, "--config", f"experiment={experiment}"],
-                          env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    done = subprocess.run(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - start
     if done.returncode != 0:
         raise SystemExit(f"snakemake {' '.join(args)} failed in {workdir}:\n{done.stderr[-4000:]}")
