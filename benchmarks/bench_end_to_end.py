@@ -13,7 +13,8 @@ the old tree with ``git worktree add /tmp/e2e-oldsrc d433b25``, then
 
 Prints, per run, its start, Snakemake's wall time, the seconds of all jobs and of the simulate
 jobs (``bench_pipeline.stage_times``), and the ratio of this tree's mean wall time to the old
-tree's. The runs' folders stay in ``--scratch`` for ``bench_pipeline.py --directory``.
+tree's; then the ratio of their job times on the stages both trees ran, since this tree runs
+stages the issue's code does not (the oracle, structure learning, the gather of features). The runs' folders stay in ``--scratch`` for ``bench_pipeline.py --directory``.
 
 ``--side-by-side`` runs the two trees at once instead, each with ``-j1`` on one of the two
 cores, so that the machine's drift falls on both alike at every moment and not only on
@@ -59,8 +60,18 @@ def measured(folder: Path, experiment: str, started: datetime) -> dict:
     reads it) and the seconds of its jobs and of its simulate jobs."""
     stages = stage_times(folder / "results" / experiment / "benchmarks")
     _, wall = last_run_wall_time(folder / ".snakemake" / "log", experiment)
-    return {"start": started.strftime("%H:%M:%S"), "wall_s": wall,
+    return {"start": started.strftime("%H:%M:%S"), "wall_s": wall, "stages_s": stages["total_s"],
             "jobs_s": float(stages["total_s"].sum()), "simulate_s": float(stages.loc["simulate", "total_s"])}
+
+
+def shared_stages(old: dict, new: dict) -> str:
+    """The new tree's job time over the old one's on the stages (rules) both trees ran, and the
+    stages only one of them ran: the issue's code does not run the stages added since."""
+    old_s, new_s = old["stages_s"], new["stages_s"]
+    both = old_s.index.intersection(new_s.index)
+    only = {tree: ", ".join(sorted(s.index.difference(both))) or "none" for tree, s in (("new", new_s), ("old", old_s))}
+    return (f"on the stages both trees ran: jobs {new_s[both].sum() / old_s[both].sum():.3f} "
+            f"(only the new tree ran: {only['new']}; only the old: {only['old']})")
 
 
 def report(i: int, name: str, result: dict, cores: int) -> None:
@@ -102,6 +113,7 @@ def side_by_side(trees: dict[str, Path], scratch: Path, experiment: str, poll_s:
     old, new = results["old"], results["new"]
     print(f"\nnew / old, side by side: jobs {new['jobs_s'] / old['jobs_s']:.3f}, simulate "
           f"{new['simulate_s'] / old['simulate_s']:.3f}, wall {new['wall_s'] / old['wall_s']:.3f}")
+    print(f"new / old, side by side, {shared_stages(old, new)}")
 
 
 def main() -> None:
@@ -132,6 +144,9 @@ def main() -> None:
     mean = {name: statistics.mean(r["wall_s"] for n, r in runs if n == name) for name in trees}
     print(f"\nmean wall: old {mean['old']:,.0f} s ({mean['old'] / 60:.1f} min), new {mean['new']:,.0f} s "
           f"({mean['new'] / 60:.1f} min); ratio new / old {mean['new'] / mean['old']:.3f}")
+    stages = {name: {"stages_s": sum(r["stages_s"] for n, r in runs if n == name) / order.count(name)}
+              for name in trees}
+    print(f"new / old, the runs' mean {shared_stages(stages['old'], stages['new'])}")
 
 
 if __name__ == "__main__":
