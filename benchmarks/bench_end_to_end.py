@@ -14,7 +14,8 @@ the old tree with ``git worktree add /tmp/e2e-oldsrc d433b25``, then
 Prints, per run, its start, Snakemake's wall time, the seconds of all jobs and of the simulate
 jobs (``bench_pipeline.stage_times``), and the ratio of this tree's mean wall time to the old
 tree's; then the ratio of their job times on the stages both trees ran, since this tree runs
-stages the issue's code does not (the oracle, structure learning, the gather of features). The runs' folders stay in ``--scratch`` for ``bench_pipeline.py --directory``.
+stages the issue's code does not (the oracle, structure learning, the gather of features). The
+runs' folders stay in ``--scratch`` for ``bench_pipeline.py --directory``.
 
 ``--side-by-side`` runs the two trees at once instead, each with ``-j1`` on one of the two
 cores, so that the machine's drift falls on both alike at every moment and not only on
