@@ -214,6 +214,7 @@ def _rewrite(src, dst, table_fn=lambda t: t, metadata=None):
     ("bad_action", r"column 'action' has values \['jump'\]"),
     ("short_blob", r"column 'range_before', rows 0\.\.27"),
     ("missing_file", r"does not exist"),
+    ("empty", r"no interactions \(0 rows\)"),
 ])
 def test_bad_shard_is_named_and_nothing_is_written(case, message, shards, tmp_path):
     bad = tmp_path / "1.parquet"
@@ -234,6 +235,8 @@ def test_bad_shard_is_named_and_nothing_is_written(case, message, shards, tmp_pa
     elif case == "short_blob":
         _rewrite(shards[1], bad, lambda t: t.set_column(t.schema.get_field_index("range_before"), "range_before",
                                                         pa.array([b"\x00" * 10] * t.num_rows, pa.binary())))
+    elif case == "empty":
+        _rewrite(shards[1], bad, lambda t: t.slice(0, 0))
     out = tmp_path / "features.parquet"
     out.write_text("previous")
     with pytest.raises(ShardError, match=message) as info:

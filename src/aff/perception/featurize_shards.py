@@ -147,6 +147,8 @@ def _check_shard(path: Path) -> np.ndarray:
     interaction ids."""
     validate_shard(path)
     table, _ = read_shard(path, columns=["interaction_id", "action", "object_type"])
+    if table.num_rows == 0:
+        raise ShardError(f"{path}: no interactions (0 rows); a shard holds at least one")
     _check_values(table, "action", ACTIONS, path)
     _check_values(table, "object_type", OBJECT_TYPES, path)
     ids = table["interaction_id"].to_numpy()
