@@ -91,7 +91,11 @@ def test_an_override_no_job_would_see_is_refused_by_the_workflow(override, expec
 
 @pytest.mark.parametrize("overrides, stages", [
     (("bn.estimator=mle",), {"dataset_fold", "summarize_dataset"}),
-    (("dataset.nodes.hand.k=2",), set(DATASET_STAGES)),
+    # how a numeric node is made discrete is the folds'; the table keeps its columns as numbers
+    (("dataset.nodes.hand.k=2",), {"dataset_fold", "summarize_dataset"}),
+    (("dataset.nodes.effect_x.edges=[-0.05,0.05]",), {"dataset_fold", "summarize_dataset"}),
+    # a categorical node's columns are the table's text: the import reads each node's method
+    (("dataset.nodes.hand.method=categorical", "~dataset.nodes.hand.k"), set(DATASET_STAGES)),
     (("dataset.dir=/elsewhere", "cluster.space=pca"), set()),  # where, and a key no stage of the dataset reads
 ])
 def test_a_dataset_run_moves_only_its_own_stages(overrides, stages):

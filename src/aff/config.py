@@ -5,7 +5,7 @@ registers the schema's defaults as Hydra's config groups, so ``compose`` and eve
 Hydra app see the same tree. The Snakefile composes the configuration once and checks it
 (``validate``) before any job starts, so a bad key or value fails at ``snakemake -n``.
 
-``STAGE_READS`` says which keys each stage reads; ``stage_hash`` hashes exactly those (less
+``STAGES`` says which keys each stage reads; ``stage_hash`` hashes exactly those (less
 the ``runtime`` keys), which is the rerun trigger of the stage's Snakemake rule and what a
 stage records beside its outputs.
 """
@@ -51,7 +51,8 @@ FEATURIZER_KEYS = tuple(key for key in (f"perception.{name}" for name in schema.
 SCENE_KEYS = tuple(f"sim.{name}" for name in schema.Sim.model_fields if name not in ("n_shards", "interactions_per_shard"))
 SHARD_KEYS = (*SCENE_KEYS, "sim.interactions_per_shard")
 
-# Keys each stage reads from the configuration (a section or a dotted key). ``wildcards``
+# Keys each stage reads from the configuration (a section or a dotted key; ``*`` stands for
+# every entry of a mapping, as in ``dataset.nodes.*.method``). ``wildcards``
 # are keys a Snakemake job gets from its output path instead (e.g. ``ae.bottleneck``): a
 # change of their default must not rerun every job, so the rerun trigger leaves them out.
 # ``upstream`` names the stages whose outputs a stage reads, so the keys its results
@@ -86,10 +87,12 @@ STAGES: dict[str, dict[str, tuple[str, ...]]] = {
     "learn_structure": {"reads": ("bn.structure", "bn.search", *NETWORK_KEYS, "tracking"),
                         "wildcards": ("bn.structure",), "upstream": ("factor_nodes",)},
     "compare_structures": {"reads": ("bn.structures",), "wildcards": (), "upstream": ("learn_structure",)},
-    # an imported dataset (aff.datasets): its canonical table with the folds (which reads the nodes
-    # too: a categorical node's columns are kept as text, every other node's must be numbers), each
-    # fold's networks and baselines, then the cross-validated summary
-    "import_dataset": {"reads": ("seed", *DATASET_TABLE_KEYS, "dataset.nodes"), "wildcards": (), "upstream": ()},
+    # an imported dataset (aff.datasets): its canonical table with the folds (which reads each
+    # node's method and columns too: a categorical node's columns are kept as text, every other
+    # node's must be numbers; how the others are made discrete is the folds'), each fold's
+    # networks and baselines, then the cross-validated summary
+    "import_dataset": {"reads": ("seed", *DATASET_TABLE_KEYS, "dataset.nodes.*.method", "dataset.nodes.*.columns"),
+                       "wildcards": (), "upstream": ()},
     "dataset_fold": {"reads": ("learn_seed", "dataset.nodes", "dataset.fold", "cluster.n_init", "cluster.max_iter",
                                *NETWORK_KEYS, "bn.structures", "bn.search", "svm", "eval"),
                      "wildcards": ("dataset.fold",), "upstream": ("import_dataset",)},
@@ -448,6 +451,16 @@ def _select(data: dict, key: str) -> Any:
     return data
 
 
+def _expand(data: dict, key: str) -> list[str]:
+    """The dotted keys ``key`` names in ``data``: itself, or one per entry where a part is ``*``
+    (none below a section that is null)."""
+    head, star, tail = key.partition(".*.")
+    if not star:
+        return [key]
+    entries = _select(data, head) or {}
+    return [k for name in sorted(entries) for k in _expand(data, f"{head}.{name}.{tail}")]
+
+
 def _drop(data: dict, key: str) -> None:
     *parents, last = key.split(".")
     for part in parents:
@@ -462,7 +475,7 @@ def covered(cfg: DictConfig | dict, keys: Iterable[str], without: Iterable[str] 
     if data.get("dataset") is not None:  # with its defaults: a key set to its default is the same config
         data = {**data, "dataset": _filled(data["dataset"])}
     out: dict = {}
-    for key in keys:
+    for key in (k for pattern in keys for k in _expand(data, pattern)):
         node = out
         *parents, last = key.split(".")
         for part in parents:
@@ -481,13 +494,19 @@ def config_hash(data: dict) -> str:
 
 def depends_on(stage: str) -> tuple[str, ...]:
     """Every key the results of ``stage`` depend on: its own reads and its upstream stages',
-    sorted, a dotted key left out where its whole section is there (also a section read key by
-    key, as featurize and the gather read perception)."""
+    sorted, a dotted key left out where a section holding it is there (also a section read key
+    by key, as featurize and the gather read perception)."""
     keys = set(STAGES[stage]["reads"])
     for up in STAGES[stage]["upstream"]:
         keys.update(depends_on(up))
     keys.update(group for group, model in schema.GROUPS.items() if {f"{group}.{k}" for k in model.model_fields} <= keys)
-    return tuple(sorted(k for k in keys if k.split(".")[0] == k or k.split(".")[0] not in keys))
+    return tuple(sorted(k for k in keys if not any(section in keys for section in _enclosing(k))))
+
+
+def _enclosing(key: str) -> list[str]:
+    """The sections that hold a dotted key: ``a`` and ``a.b`` for ``a.b.c``."""
+    parts = key.split(".")
+    return [".".join(parts[:i]) for i in range(1, len(parts))]
 
 
 def stage_hash(cfg: DictConfig | dict, stage: str) -> str:
