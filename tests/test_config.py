@@ -100,6 +100,11 @@ BAD_VALUES = [
     ("sim.compression_level=30", "sim.compression_level", "<= 22"),
     ("perception.n_bins=0", "perception.n_bins", ">= 1"),
     ("perception.test_fraction=1.0", "perception.test_fraction", "< 1"),
+    ("perception.test_fraction=0", "perception.test_fraction", "> 0"),  # no test split
+    # a bound that every range check lets through, then a failed job: ae.lr=inf trained 15 epochs first
+    ("ae.lr=inf", "ae.lr", "a finite number"),
+    ("svm.C=inf", "svm.C", "a finite number"),
+    ("plan.distance_m=nan", "plan.distance_m", "a finite number"),
     ("perception.table_margin=-0.01", "perception.table_margin", ">= 0"),
     ("perception.batch_size=0", "perception.batch_size", ">= 1"),
     ("cluster.object_k=1", "cluster.object_k", ">= 2"),
@@ -121,16 +126,18 @@ BAD_VALUES = [
     ("sim.camera.position=[0,0]", "sim.camera.position", "at least 3 item"),
     ("sim.robot.retract_joints=[0,0,0]", "sim.robot.retract_joints", "at least 7 item"),
     ("ae.activation=swish", "ae.activation", "'elu'"),
-    ("cluster.space=tsne", "cluster.space", "'pca'"),
+    ("cluster.space=tsne", "cluster.space", "one of 'ae', 'pca' or 'raw'$"),
     ("bn.estimator=em", "bn.estimator", "'bayes'"),
     ("svm.gamma=auto", "svm.gamma", "'scale'"),
-    ("svm.gamma=-1", "svm.gamma", r"one of \['scale'\] or a value > 0"),
+    ("svm.gamma=-1", "svm.gamma", r"'scale' or a value > 0"),
     ("perception.median_size=4", "perception.median_size", "odd"),
     ("eval.latent_views=[[30]]", "eval.latent_views[0]", "at least 2 item"),
     ("sweep.bottleneck=[3,3]", "sweep.bottleneck", "each item at most once"),
     ("plan.thresholds=[0.15,0.15]", "plan.thresholds", "each item at most once"),
     ("plan.goals=[left,upside_down]", "plan.goals[1]", "one of"),
     ("tracking.uri=mlflow.db", "tracking.uri", "://"),
+    ("tracking.uri=sqlite:///mlflow.db", "tracking.uri", "an absolute SQLite path"),  # the working directory's
+    ("tracking.ui_host=''", "tracking.ui_host", "a string of at least 1 character"),
     ("exp_name=a-b", "exp_name", "matching"),
     ("+sim.camera.fov=40", "sim.camera.fov", "no such key; known keys: .*'near'"),
     ("sim.shard=-1", "sim.shard", ">= 0"),  # any other index: shard i is the same at every sim.n_shards
@@ -154,6 +161,15 @@ def test_bad_values_name_key_value_and_expectation(override, key, expected):
         validate(smoke_with(override))
     assert err.value.key == key
     assert f"config key {key!r} = " in str(err.value)
+
+
+def test_a_relative_store_from_the_environment_is_refused_as_the_key_would_be(monkeypatch):
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", "sqlite:///mlflow.db")
+    with pytest.raises(ConfigError, match=r"'tracking.uri' = None: expected MLFLOW_TRACKING_URI, which null defers "
+                                          r"to, to be an absolute SQLite path.*; it is 'sqlite:///mlflow.db'"):
+        validate(composed("smoke"))
+    validate(smoke_with("tracking.uri=sqlite:////tmp/mlflow.db"))  # a uri given overrides it
+    validate(smoke_with("tracking.enabled=false"))  # nothing is logged
 
 
 THROUGH_HYDRA = ("sim.camera.height=1.5", "tracking.enabled=yes", "ae.lr=0", "+sim.camera.fov=40", "sim.camera.far=0.05")

@@ -148,6 +148,17 @@ def test_the_split_is_assigned_over_all_rows_not_per_shard(three_shards, tmp_pat
     assert (per_shard != whole).any()
 
 
+@pytest.mark.parametrize("fraction, train, test", [(0.001, 3 * N_PER_SHARD, 0), (0.999, 0, 3 * N_PER_SHARD)])
+def test_a_split_with_an_empty_side_names_the_fraction_and_writes_nothing(fraction, train, test, three_shards,
+                                                                           tmp_path):
+    files = _per_shard(three_shards, tmp_path)
+    out = tmp_path / "features.parquet"
+    with pytest.raises(ValueError, match=rf"perception.test_fraction = {fraction} of {3 * N_PER_SHARD} interactions "
+                                         rf"makes {train} train and {test} test rows"):
+        gather_features(files, out, test_fraction=fraction, seed=0)
+    assert not out.exists()
+
+
 def test_a_shards_features_depend_on_that_shard_alone(three_shards, tmp_path):
     files = _per_shard(three_shards, tmp_path / "a")
     again = tmp_path / "again.parquet"

@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import os
 from pathlib import Path
 from typing import Annotated, Any, Iterable, Mapping, get_args, get_origin
 
@@ -173,7 +174,20 @@ def validate(cfg: DictConfig) -> DictConfig:
     except ValidationError as exc:
         raise schema_error(exc.errors()) from None
     _check_across_keys(model)
+    _check_tracking_env(model.tracking)
     return cfg
+
+
+def _check_tracking_env(tracking: schema.Tracking) -> None:
+    """The store ``MLFLOW_TRACKING_URI`` names where ``tracking.uri`` leaves it the say, checked
+    like the key (at ``snakemake -n`` and an app's start, not after its work)."""
+    env = os.environ.get("MLFLOW_TRACKING_URI")
+    if tracking.enabled and tracking.uri is None and env:
+        try:
+            schema.absolute_store(env)
+        except ValueError as exc:
+            raise ConfigError("tracking.uri", None, f"MLFLOW_TRACKING_URI, which null defers to, to be {exc}; "
+                                                    f"it is {env!r}") from None
 
 
 def schema_error(errors: list[dict], model: type[schema.Section] = schema.Root) -> ConfigError:
@@ -224,6 +238,7 @@ def _expected(error: dict, model: type[schema.Section]) -> str:
         "extra_forbidden": "no such key",
         "int_type": "an integer",
         "float_type": "a number",
+        "finite_number": "a finite number",
         "bool_type": "true or false",
         "string_type": "a string",
         "list_type": "a list",
@@ -234,7 +249,9 @@ def _expected(error: dict, model: type[schema.Section]) -> str:
         "less_than": f"a value < {ctx.get('lt')}",
         "too_short": f"at least {ctx.get('min_length')} item(s)",
         "too_long": f"at most {ctx.get('max_length')} item(s)",
-        "literal_error": f"one of [{ctx.get('expected')}]",
+        # pydantic's own list: "'ae', 'pca' or 'raw'", or the one value
+        "literal_error": f"one of {ctx.get('expected')}" if " or " in str(ctx.get("expected")) else ctx.get("expected"),
+        "string_too_short": f"a string of at least {ctx.get('min_length')} character(s)",
         "string_pattern_mismatch": f"a string matching {ctx.get('pattern')!r}",
         "value_error": str(ctx.get("error", error["msg"])),
     }.get(kind, error["msg"])

@@ -41,9 +41,11 @@ def _distinct(items: list) -> list:
 
 
 class Section(BaseModel):
-    """A config group: unknown keys are errors, values are not coerced (3.0 is no integer)."""
+    """A config group: unknown keys are errors, values are not coerced (3.0 is no integer), and
+    a number is finite (an infinite bound or rate passes every range check, then fails a job)."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, use_attribute_docstrings=True,
+                              allow_inf_nan=False)
 
 
 Positive = Annotated[float, Field(gt=0)]
@@ -244,7 +246,7 @@ class Perception(Section):
     """histogram bins per angle: polar over [0, 90] deg, azimuth over [0, 180] deg"""
     min_pixels: Annotated[int, Field(ge=1)] = 20
     """visibility is 1 when at least this many object pixels remain after edge removal"""
-    test_fraction: Threshold = 0.1
+    test_fraction: Annotated[float, Field(gt=0, lt=1)] = 0.1
     """fraction of interactions in the test split, stratified by action and object type"""
     batch_size: Annotated[int, Field(ge=1)] = Field(512, json_schema_extra=RUNTIME)
     """interactions decoded and featurized at once (about 0.5 MB each); large batches let images
@@ -515,11 +517,20 @@ class Plan(Section):
     (docs/planning-measurements.md, "Trees for the three actions where they predict better")"""
 
 
+def absolute_store(uri: str) -> str:
+    """A tracking URI, refused where it names its SQLite file by a relative path (or none):
+    SQLAlchemy reads sqlite:///rel.db from the working directory, so the jobs of one run could
+    log to stores of their own."""
+    if uri.startswith("sqlite:") and not uri.startswith("sqlite:////"):
+        raise ValueError("an absolute SQLite path, sqlite:////abs/path/mlflow.db")
+    return uri
+
+
 class Tracking(Section):
     """MLflow. uri null: the SQLite store <project root>/mlflow.db; MLFLOW_TRACKING_URI overrides
     it, and a uri given here overrides both."""
 
-    uri: Optional[Annotated[str, Field(min_length=1, pattern="://")]] = None
+    uri: Optional[Annotated[str, Field(min_length=1, pattern="://"), AfterValidator(absolute_store)]] = None
     """an absolute URI (sqlite:////abs/path/mlflow.db): a relative one would depend on the
     working directory"""
     artifact_root: Optional[Annotated[str, Field(min_length=1, pattern="^/|://")]] = None

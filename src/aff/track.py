@@ -30,6 +30,7 @@ from urllib.parse import unquote, urlparse
 import pandas as pd
 
 from aff.config import CONF_DIR
+from aff.schema import absolute_store
 from aff.variants import BASE
 
 PROJECT_ROOT = CONF_DIR.parent
@@ -54,11 +55,11 @@ def sqlite_path(uri: str) -> Path | None:
     parsed = urlparse(uri)
     if parsed.scheme != "sqlite":
         return None
-    # SQLAlchemy reads sqlite:///rel.db as relative and sqlite:////abs.db as absolute.
-    path = unquote(parsed.netloc + parsed.path)
-    if not path.startswith("//"):
-        raise ValueError(f"tracking URI {uri!r}: expected an absolute SQLite path (sqlite:////abs/file.db)")
-    return Path(path[1:])
+    try:
+        absolute_store(uri)
+    except ValueError as exc:
+        raise ValueError(f"tracking URI {uri!r}: expected {exc}") from None
+    return Path(unquote(parsed.netloc + parsed.path)[1:])
 
 
 def artifact_root(uri: str, configured: str | None = None) -> str | None:

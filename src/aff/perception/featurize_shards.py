@@ -130,6 +130,11 @@ def _write_gathered(tables: list[pa.Table], features_path, test_fraction: float,
     _check_unique(rows["interaction_id"].to_numpy(), "across the shards")
     split = split_labels(rows["interaction_id"].to_numpy(), _strings(rows, "action"), _strings(rows, "object_type"),
                          test_fraction, seed)
+    n_test = int((split == "test").sum())
+    if n_test in (0, len(split)):
+        raise ValueError(f"perception.test_fraction = {test_fraction} of {len(split)} interactions makes "
+                         f"{len(split) - n_test} train and {n_test} test rows; expected a fraction that leaves "
+                         "rows in both")
     n_bins = json.loads(schema.metadata[META_PERCEPTION])["n_bins"]
     out_schema = features_schema(n_bins).with_metadata(schema.metadata)
     table = pa.table({f.name: pa.array(split, type=f.type) if f.name == SPLIT else rows[f.name]
