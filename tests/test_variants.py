@@ -177,6 +177,9 @@ def test_unsafe_characters_do_not_make_paths():
     ("variants: {base: [], fast: [perception.batch_size=7]}\n", "study bad: variant fast", "a runtime key"),
     ("variants: {my-variant: []}\n", "study bad: variants[my-variant]", "matching"),
     ("variants: {base: []}\nreference: pca\n", "study bad: reference", r"one of its variants \['base'\]"),
+    # YAML keeps the last of a key given twice: the pca variant would vanish
+    ("variants:\n  base: []\n  x: [ablation=pca]\n  x: [ablation=raw]\n", "study bad", r'(?s)key \'x\' given twice.*bad.yaml", line 4'),
+    ("variants: {base: [}\n", "study bad", "a YAML mapping of the study's keys"),
     ("variants: {base: [], s: [learn_seed=3]}\nseeds: [0]\n", "study bad: variant s",
      r"no learn_seed: the study runs every variant with each of its seeds \[0\]"),
 ])

@@ -40,13 +40,31 @@ def split_label(label: str) -> tuple[str, str | None]:
     return variant, (point if mark else None)
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a key given twice in one mapping: PyYAML keeps the last, so
+    a variant named twice would silently be one variant."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(None, None, f"key {key!r} given twice", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
 def load_study(name: str) -> Study:
     """The study ``conf/study/<name>.yaml``, checked; errors name the study, the key and the options."""
     path = STUDY_DIR / f"{name}.yaml"
     if not path.is_file():
         known = sorted(p.stem for p in STUDY_DIR.glob("*.yaml"))
         raise aff_config.ConfigError("study", name, f"one of {known} (files conf/study/<name>.yaml)")
-    data = yaml.safe_load(path.read_text()) or {}
+    try:
+        with path.open() as stream:  # a stream, so that YAML's error names the file
+            data = yaml.load(stream, Loader=_UniqueKeyLoader) or {}
+    except yaml.YAMLError as exc:
+        raise aff_config.ConfigError(f"study {name}", str(path), f"a YAML mapping of the study's keys ({exc})") from None
     try:
         study = Study.model_validate(data)
     except ValidationError as exc:
