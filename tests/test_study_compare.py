@@ -22,7 +22,12 @@ HEADLINE_KEYS = [
 ]
 
 
-def _metrics(path, n_test=1000, **values):
+# test rows of a planted run: enough that its test-split error (0.35 points at 52 %) is below the
+# planted seed spreads, which the verdicts are then judged against
+N_TEST = 20_000
+
+
+def _metrics(path, n_test=N_TEST, **values):
     """A metrics.json with every headline number (0.6 unless given), n_test and a few extras."""
     data = {key: 0.6 for key in HEADLINE_KEYS}
     data.update({"n_test": float(n_test), "bn_effect_setsize_p0.25": 1.7, "tuple_exhaustive": 0.0})
@@ -83,12 +88,12 @@ def test_csv_means_sds_and_test_split_errors(study):
     assert csv.loc["pca", "bn_effect_acc_sd"] == pytest.approx(0.02, abs=1e-12)
     assert csv.loc["base", "bn_object_acc_n"] == 3
     # binomial SE per seed, then averaged over seeds (not the SE of the mean accuracy)
-    expected = (_se(0.50, 1000) + _se(0.52, 1000) + _se(0.54, 1000)) / 3
+    expected = (_se(0.50, N_TEST) + _se(0.52, N_TEST) + _se(0.54, N_TEST)) / 3
     assert csv.loc["base", "bn_object_acc_se_test"] == pytest.approx(expected, rel=1e-12)
-    assert csv.loc["base", "bn_object_acc_se_test"] != pytest.approx(_se(0.52, 1000), rel=1e-9)
-    # an untouched number is 0.6 in every seed: sd exactly 0, SE sqrt(0.24/1000)
+    assert csv.loc["base", "bn_object_acc_se_test"] != pytest.approx(_se(0.52, N_TEST), rel=1e-9)
+    # an untouched number is 0.6 in every seed: sd exactly 0, SE sqrt(0.24/N_TEST)
     assert csv.loc["pca", "svm_action_acc_sd"] == 0.0
-    assert csv.loc["pca", "svm_action_acc_se_test"] == pytest.approx(_se(0.6, 1000), rel=1e-12)
+    assert csv.loc["pca", "svm_action_acc_se_test"] == pytest.approx(_se(0.6, N_TEST), rel=1e-12)
     # NMI is no test-split proportion: no SE
     assert math.isnan(csv.loc["base", "object_nmi_se_test"])
     stems = {c.rsplit("_", 1)[0] for c in csv.columns if c.endswith("_mean")}
@@ -116,7 +121,7 @@ def test_verdicts_beyond_and_within_the_seed_spread(study):
     assert big in text and small in text
     assert "mean ± sd over the variant's learning seeds" in text
     assert "| base | 0 1 2 |" in text
-    assert "52.0 ± 2.0% [1.6]" in text  # base's network object accuracy cell
+    assert "52.0 ± 2.0% [0.4]" in text  # base's network object accuracy cell
     assert not any(f.startswith("base:") for f in result.findings)
 
 
@@ -132,7 +137,7 @@ def test_one_seed_falls_back_to_test_split_error(tmp_path):
     big = _finding(result, "raw: network object accuracy")
     assert big.startswith("raw: network object accuracy 0.300 (1 seed) vs base 0.520 ± 0.020 (−22.0 points, "
                           "beyond the test-split error; only one seed")
-    noise = 2 * math.sqrt(_se(0.30, 100) ** 2 + ((_se(0.50, 1000) + _se(0.52, 1000) + _se(0.54, 1000)) / 3) ** 2)
+    noise = 2 * math.sqrt(_se(0.30, 100) ** 2 + ((_se(0.50, N_TEST) + _se(0.52, N_TEST) + _se(0.54, N_TEST)) / 3) ** 2)
     assert f"{noise * 100:.1f} points" in big
     # 0.73 vs 0.72: 1 point against a ~9.7-point test-split noise
     assert "within the test-split error; only one seed" in _finding(result, "raw: network effect accuracy")
@@ -140,6 +145,23 @@ def test_one_seed_falls_back_to_test_split_error(tmp_path):
     text = (tmp_path / "out" / "comparison.md").read_text()
     assert "30.0% (1 seed) [4.6]" in text
     assert "30.0 ± " not in text
+
+
+def test_seeds_that_agree_are_judged_against_the_test_split_error(tmp_path):
+    # the smoke study's case: both seeds give the same numbers on a 5-row test split, so the seed
+    # spread is 0, and a one-row difference must not count as real
+    runs = [StudyRun(variant, seed, _metrics(tmp_path / variant / str(seed) / "metrics.json", n_test=5,
+                                             bn_object_acc=acc, bn_effect_from_object_acc=0.6,
+                                             svm_effect_from_object_acc=0.4))
+            for variant, acc in (("base", 0.4), ("pca", 0.6)) for seed in (0, 1)]
+    result = compare(runs, tmp_path / "out")
+    noise = 2 * math.sqrt(_se(0.6, 5) ** 2 + _se(0.4, 5) ** 2)  # 62.0 points
+    assert _finding(result, "pca: network object accuracy").endswith(
+        f"(+20.0 points, within the test-split error; the seed spread is smaller (2 × Welch SE = 0.0 points): "
+        f"judged against 2 × combined test-split SE = {100 * noise:.1f} points)")
+    claim = next(line for line in result.markdown.splitlines() if line.startswith("- effect from the object alone"))
+    assert claim.endswith(f"ours: network 0.600 ± 0.000 vs SVM 0.400 ± 0.000 (+20.0 points, noise {100 * noise:.1f}) "
+                          "— ours tie within the noise.")
 
 
 def test_planning_success_where_present(tmp_path):
@@ -161,8 +183,11 @@ def test_planning_success_where_present(tmp_path):
     assert csv.loc["base", f"{key}_se_test"] == pytest.approx((_se(0.8, 10) + _se(0.6, 20)) / 2)
     assert csv.loc["pca", "plan_left_0.1_m_random_sd"] == 0.0
     sentence = _finding(result, "pca: planning success at 'left 0.1 m' (network policy)")
-    # 0.4 ± 0.141 vs 0.7 ± 0.141: noise 2 * sqrt(0.02/2 + 0.02/2) = 28.3 points, just below the 30-point drop
-    assert "(−30.0 points, beyond the seed spread: 2 × Welch SE = 28.3 points)" in sentence
+    # 0.4 ± 0.141 vs 0.7 ± 0.141: the seed spread's noise 2 * sqrt(0.02/2 + 0.02/2) = 28.3 points, just
+    # below the 30-point drop; but 10-20 episodes a seed count more coarsely: 2 * sqrt(se_a² + se_b²), with
+    # se_base = (se(0.8, 10) + se(0.6, 20)) / 2 and se_pca = (se(0.3, 10) + se(0.5, 10)) / 2, is 38.4 points
+    assert ("(−30.0 points, within the test-split error; the seed spread is smaller (2 × Welch SE = 28.3 points): "
+            "judged against 2 × combined test-split SE = 38.4 points)") in sentence
     assert "(+0.0 points, no difference)" in _finding(result, "pca: planning success at 'left 0.1 m' (random")
     assert "planning: closed-loop success" in (tmp_path / "out" / "comparison.md").read_text()
 
@@ -260,7 +285,7 @@ def test_bad_input_is_refused_before_anything_is_written(tmp_path, break_it, mes
 def test_the_paper_claims_and_the_explanations_are_judged_from_the_numbers(tmp_path):
     def run(variant, seed, svm_object, bn_object, nmi):
         metrics = {m.key: 0.5 for m in HEADLINE}
-        metrics.update(svm_object_acc=svm_object, bn_object_acc=bn_object, object_nmi=nmi, n_test=4000)
+        metrics.update(svm_object_acc=svm_object, bn_object_acc=bn_object, object_nmi=nmi, n_test=N_TEST)
         path = tmp_path / variant / str(seed) / "metrics.json"
         path.parent.mkdir(parents=True)
         path.write_text(json.dumps(metrics))

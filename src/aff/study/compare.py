@@ -8,9 +8,11 @@ checks all of them before it writes anything, then writes ``comparison.csv``, ``
 
 Noise. A difference between a variant and the reference is called *beyond the seed spread* when
 ``|mean_a − mean_b| > 2·sqrt(sd_a²/n_a + sd_b²/n_b)`` (Welch's standard error of a difference of
-two means, over seeds). When either side has a single seed there is no spread: the difference is
-judged against ``2·sqrt(se_a² + se_b²)``, the two runs' test-split standard errors combined, and
-the sentence says so.
+two means, over seeds). When either side has a single seed there is no spread, and when the
+seeds agree more closely than the test split can tell (seeds that give the same number have no
+spread at all, yet each number is counted on a finite test split), the difference is judged
+against ``2·sqrt(se_a² + se_b²)``, the two runs' test-split standard errors combined, and the
+sentence says so.
 """
 
 from __future__ import annotations
@@ -242,6 +244,7 @@ class Verdict:
     difference: float
     noise: float  # 2 × the standard error of the difference; NaN where it cannot be judged
     basis: str  # "seed spread", "test-split error", or "none"
+    spread: float = math.nan  # with basis "test-split error": the seed spread's noise where there was one, smaller
 
     @property
     def beyond(self) -> bool:
@@ -251,10 +254,13 @@ class Verdict:
 def judge(a: Stats, b: Stats) -> Verdict:
     """Whether mean ``a`` differs from mean ``b`` by more than twice the noise (see the module doc)."""
     diff = a.mean - b.mean
+    test = 2 * math.sqrt(a.se_test ** 2 + b.se_test ** 2)  # NaN for a number without one (NMI, ARI, purity)
     if a.n >= 2 and b.n >= 2:
-        return Verdict(diff, 2 * math.sqrt(a.sd ** 2 / a.n + b.sd ** 2 / b.n), "seed spread")
-    noise = 2 * math.sqrt(a.se_test ** 2 + b.se_test ** 2)
-    return Verdict(diff, noise, "none" if math.isnan(noise) else "test-split error")
+        spread = 2 * math.sqrt(a.sd ** 2 / a.n + b.sd ** 2 / b.n)
+        if test > spread:
+            return Verdict(diff, test, "test-split error", spread)
+        return Verdict(diff, spread, "seed spread")
+    return Verdict(diff, test, "none" if math.isnan(test) else "test-split error")
 
 
 # ----------------------------------------------------------------------------------------- words
@@ -292,8 +298,10 @@ def finding(variant: str, reference: str, m: Metric, a: Stats, b: Stats) -> str:
         return head + f"{word} the seed spread: 2 × Welch SE = {_magnitude(v.noise, m)})"
     if v.basis == "test-split error":
         word = "beyond" if v.beyond else "within"
-        return head + (f"{word} the test-split error; only one seed, so no seed spread: judged against "
-                       f"2 × combined test-split SE = {_magnitude(v.noise, m)})")
+        why = ("only one seed, so no seed spread" if math.isnan(v.spread)
+               else f"the seed spread is smaller (2 × Welch SE = {_magnitude(v.spread, m)})")
+        return head + (f"{word} the test-split error; {why}: judged against 2 × combined test-split SE = "
+                       f"{_magnitude(v.noise, m)})")
     return head + "not judged: only one seed and no test-split error for this number)"
 
 
@@ -319,8 +327,9 @@ EXPLANATION = (
 NOISE_RULE = (
     "A difference to the reference counts as beyond the seed spread when |difference| > "
     "2 · sqrt(sd_a²/n_a + sd_b²/n_b) (Welch's standard error of the difference of two means over seeds). "
-    "Where either side has one seed, it is judged against 2 · sqrt(se_a² + se_b²), the combined "
-    "test-split standard errors, and the sentence says so."
+    "Where either side has one seed, or the combined test-split standard errors 2 · sqrt(se_a² + se_b²) "
+    "are the larger (seeds that agree have little or no spread, yet each number is counted on a finite "
+    "test split), it is judged against those, and the sentence says so."
 )
 
 
