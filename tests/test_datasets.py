@@ -154,6 +154,15 @@ def test_pca_bins_are_equal_frequency_on_the_train_rows():
     assert np.bincount(states.transform(rows)).tolist() == [300, 300, 300]
 
 
+def test_k_means_needs_as_many_distinct_train_rows_as_clusters():
+    # 6 rows, 2 distinct: K-means would leave a state of no train row
+    rows = pd.DataFrame({"hand.a": [0.1, 0.1, 0.1, 0.9, 0.9, 0.9], "hand.b": [1.0, 1.0, 1.0, 2.0, 2.0, 2.0]})
+    NodeStates("hand", {"method": "kmeans", "k": 2}, ["hand.a", "hand.b"]).fit(rows, rows)
+    with pytest.raises(ValueError, match=r"node 'hand': its 6 train rows hold 2 distinct values of \['hand.a', "
+                                         r"'hand.b'\], too few for k = 3 .*dataset.nodes\[hand\].k <= 2"):
+        NodeStates("hand", {"method": "kmeans", "k": 3}, ["hand.a", "hand.b"]).fit(rows, rows)
+
+
 def test_categorical_states_are_the_sorted_values_of_every_row():
     every = pd.DataFrame({"c.v": ["red", "blue", "green", "blue"]})
     states = NodeStates("c", {"method": "categorical"}, ["c.v"]).fit(every.iloc[:2], every)
@@ -308,6 +317,30 @@ def test_a_group_column_that_makes_one_group_is_refused(salvi):
     (salvi / "affdata.txt").write_text("\n".join(rows) + "\n")
     dataset, _ = contract("salvi_affordances", salvi, "dataset.group=[Exp]")
     with pytest.raises(DatasetError, match=r"column 'Exp': the group columns \['Exp'\] make 1 group\(s\), fewer than"):
+        importer.build(dataset, 0)
+
+
+def _set_column(path, column: str, value: str) -> None:
+    table = pd.read_csv(path, sep="\t", dtype=str)
+    table[column] = value
+    table.to_csv(path, sep="\t", index=False)
+
+
+def test_a_node_of_one_value_is_refused_naming_its_column(salvi):
+    # the set with one contact state: pgmpy's PC made such a node a neighbour of every other
+    _set_column(salvi / "affdata.txt", "Contact", "long")
+    dataset, _ = contract("salvi_affordances", salvi)
+    with pytest.raises(DatasetError, match=r"affdata.txt, column 'Contact': every row gives node 'contact' the same "
+                                           r"value \['long'\]: one state, nothing to learn"):
+        importer.build(dataset, 0)
+
+
+def test_a_table_of_one_action_is_refused(salvi):
+    _set_column(salvi / "affdata.txt", "Action", "grasp")
+    dataset, _ = contract("salvi_affordances", salvi)
+    with pytest.raises(DatasetError, match=r"affdata.txt, column 'Action': every trial has the action 'grasp'; the "
+                                           r"network needs two actions at least \(dataset.action.values is "
+                                           r"\['grasp', 'tap', 'touch'\]\)"):
         importer.build(dataset, 0)
 
 

@@ -34,7 +34,8 @@ import numpy as np
 import pandas as pd
 
 from aff.data.atomic import write_text
-from aff.datasets.states import FoldStates, fold_states, node_columns
+from aff.datasets.importer import node_columns
+from aff.datasets.states import FoldStates, fold_states
 from aff.evaluate import metrics
 from aff.learn.nodes import nodes_with
 from aff.learn.structure import fit_network, learn_edges

@@ -3,8 +3,8 @@
 Bad input is refused with the file, column and line (``DatasetError``), before anything is
 written: a column the contract names but the file lacks, an action the contract does not declare,
 a value that is no number where a node needs numbers, a missing value where a categorical node
-needs a state, an entity of the trial table that no row of its descriptor table describes, a
-group column that leaves fewer groups than folds.
+needs a state, an entity of the trial table that no row of its descriptor table describes, a node
+or an action column that holds one value only, a group column that leaves fewer groups than folds.
 """
 
 from __future__ import annotations
@@ -29,6 +29,13 @@ def descriptor_column(group: str, column: str) -> str:
 
 def effect_column(name: str) -> str:
     return f"effect.{name}"
+
+
+def node_columns(dataset: Mapping, node: str) -> list[str]:
+    """The canonical table's columns a node is made of."""
+    if node in dataset["descriptors"]:
+        return [descriptor_column(node, c) for c in dataset["descriptors"][node]["columns"]]
+    return [effect_column(c) for c in dataset["nodes"][node]["columns"]]
 
 
 def categorical_columns(dataset: Mapping) -> set[str]:
@@ -99,6 +106,30 @@ def _descriptor_rows(dataset: Mapping, name: str, tables: Mapping[str, pd.DataFr
     return out.assign(view=out.groupby("entity", sort=False).cumcount())
 
 
+def _check_states(frame: pd.DataFrame, dataset: Mapping, tables: Mapping[str, pd.DataFrame]) -> None:
+    """Every node, the action too, takes two values at least: a node of one state has nothing to
+    learn, and the structure searches' independence tests cannot judge it (pgmpy's PC made such
+    a node a neighbour of every other)."""
+    trials = tables[dataset["trials"]["file"]]
+    actions = frame["action"].unique()
+    if len(actions) < 2:
+        raise DatasetError(trials.attrs["path"], f"every trial has the action {actions[0]!r}; the network needs "
+                                                 f"two actions at least (dataset.action.values is "
+                                                 f"{list(dataset['action']['values'])})",
+                           column=dataset["action"]["column"])
+    for node in dataset["nodes"]:
+        columns = node_columns(dataset, node)
+        values = frame[columns].drop_duplicates()
+        if len(values) < 2:
+            group = dataset["descriptors"].get(node)
+            table = tables[group["table"]["file"]] if group and group["table"] else trials
+            source = group["columns"] if group else [dataset["effects"][c.split(".", 1)[1]] for c in columns]
+            raise DatasetError(table.attrs["path"], f"every row gives node {node!r} the same value "
+                                                    f"{values.iloc[0].tolist()}: one state, nothing to learn; "
+                                                    "a node needs two values at least",
+                               column=",".join(map(str, source)))
+
+
 def build(dataset: Mapping, seed: int) -> pd.DataFrame:
     """The canonical table of the contract ``dataset`` (a plain mapping of the ``dataset`` section)."""
     check_headers(dataset)
@@ -151,6 +182,7 @@ def build(dataset: Mapping, seed: int) -> pd.DataFrame:
     frame["view"] = frame.groupby("trial").cumcount().astype(np.int64)
     frame = frame.drop(columns=views)
 
+    _check_states(frame, dataset, tables)
     n_groups = frame["group"].nunique()
     if n_groups < dataset["folds"]:
         what = f"the group columns {list(dataset['group'])}" if dataset["group"] else "the trials"

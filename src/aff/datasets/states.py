@@ -21,15 +21,8 @@ import pandas as pd
 from sklearn.decomposition import PCA
 from sklearn.preprocessing import StandardScaler
 
-from aff.datasets.importer import descriptor_column, effect_column
+from aff.datasets.importer import node_columns
 from aff.learn.categories import kmeans
-
-
-def node_columns(dataset: Mapping, node: str) -> list[str]:
-    """The canonical table's columns a node is made of."""
-    if node in dataset["descriptors"]:
-        return [descriptor_column(node, c) for c in dataset["descriptors"][node]["columns"]]
-    return [effect_column(c) for c in dataset["nodes"][node]["columns"]]
 
 
 def _radix(digits: Sequence[np.ndarray], base: Sequence[int]) -> np.ndarray:
@@ -67,8 +60,12 @@ class NodeStates:
         elif method == "kmeans":
             self.scaler_ = StandardScaler().fit(self._x(train))
             k = self.spec["k"]
-            if len(train) < k:
-                raise ValueError(f"node {self.name!r}: {len(train)} train rows cannot make k = {k} K-means clusters")
+            # counted as distinct rows: K-means on fewer would leave clusters of no train row as states
+            distinct = len(np.unique(self._x(train), axis=0))
+            if distinct < k:
+                raise ValueError(f"node {self.name!r}: its {len(train)} train rows hold {distinct} distinct values of "
+                                 f"{self.columns}, too few for k = {k} K-means clusters; expected "
+                                 f"dataset.nodes[{self.name}].k <= {distinct}")
             self.model_ = kmeans(k, self.n_init, self.max_iter, self.seed).fit(self.scaler_.transform(self._x(train)))
             counts = np.bincount(self.model_.labels_, minlength=k)
             self.meanings = [f"cluster {i} ({counts[i]} train rows)" for i in range(k)]
