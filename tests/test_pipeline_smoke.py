@@ -213,6 +213,18 @@ def test_unknown_experiment_fails_the_dry_run(tmp_path):
     assert "nope" in done.stdout + done.stderr
 
 
+def test_another_store_reruns_the_jobs_that_log_and_only_those(smoke, tmp_path):
+    # MLFLOW_TRACKING_URI is no config key: the runs logged to the old store are not in the new
+    # one, where the summary (and a study's comparison) would look them up after all else ran
+    work, env = smoke
+    dry = snakemake(work, "-n", "--config", "experiment=smoke",
+                    env={**env, "MLFLOW_TRACKING_URI": f"sqlite:///{tmp_path / 'other.db'}"})
+    out = dry.stdout + dry.stderr
+    assert dry.returncode == 0, out[-3000:]
+    assert planned_jobs(out) == {"track_init": 1, "evaluate_point": 4, "plan": 1, "learn_structure": 3,
+                                 "compare_structures": 1, "summarize": 1, "all": 1}, out[-3000:]
+
+
 # Every rule of the smoke experiment with its number of jobs (2 shards, a 2 x 2 sweep grid).
 EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 2, "gather_features": 1, "feature_figures": 1,
               "learn_effects": 1,

@@ -170,8 +170,7 @@ def preflight():
     try:
         if workflow.executor_plugin is not None and workflow.executor_plugin.name == "slurm":
             aff.preflight.check_slurm()
-        # a run's config (Owner.cfg) leaves out the tracking overrides: they name no folder
-        tracking = aff.config.composed(EXPERIMENT, (*FOLDER_KEYS, *TRACKING_KEYS)).tracking
+        tracking = PLAIN.cfg.tracking  # every run of an invocation logs where its tracking overrides say
         uri = tracking_uri(tracking.uri)
         if tracking.enabled and aff.preflight.is_server(uri):
             aff.preflight.check_tracking_server(uri)
@@ -196,9 +195,32 @@ def from_owner(stage, pick):
 def trigger(stage):
     """The rerun trigger of ``stage``'s jobs: a hash of exactly the config keys the stage
     reads (aff.config.STAGES), less runtime knobs and the keys its wildcards carry, and one of
-    the code its app runs (aff.code: Snakemake's own code trigger sees only the command)."""
-    return lambda wildcards: (f"{aff.config.stage_hash(owner(stage, wildcards).cfg, stage)}"
-                              f"-{aff.code.code_hash(stage)}")
+    the code its app runs (aff.code: Snakemake's own code trigger sees only the command). A stage
+    that logs adds the store it logs to (``logged_to``)."""
+    logs = "tracking" in aff.config.STAGES[stage]["reads"]
+
+    def value(wildcards):
+        cfg = owner(stage, wildcards).cfg
+        store = [logged_to(cfg)] if logs and cfg.tracking.enabled else []
+        return "-".join([aff.config.stage_hash(cfg, stage), aff.code.code_hash(stage), *store])
+
+    return value
+
+
+def logged_to(cfg):
+    """The store ``cfg``'s runs go to, as a rerun trigger counts it. Where tracking.uri is null,
+    MLFLOW_TRACKING_URI or the project's SQLite file says, which no key holds, and a run logged
+    to another store is not in this one (the summary and a study's comparison read the points'
+    runs back). A SQLite file inside the working directory counts by its path there, so that a
+    copied or moved folder keeps its store."""
+    from aff.track import sqlite_path, tracking_uri
+
+    uri = tracking_uri(cfg.tracking.uri)
+    db = sqlite_path(uri)
+    here = Path.cwd().resolve()
+    if db is not None and db.resolve().is_relative_to(here):
+        return f"sqlite:<working directory>/{db.resolve().relative_to(here)}"
+    return uri
 
 
 def overrides(stage):
