@@ -143,6 +143,8 @@ def test_summary_and_report(experiment):
     row = summary.set_index("object_k").loc[3]
     assert row["bn_effect_acc"] == pytest.approx(reference["bn_effect_acc"])
     report = run.report.read_text()
+    # the variant's report says whose it is: its folder's name, the variant's MLflow param
+    assert report.splitlines()[0] == f"# aff: experiment `smoke`, variant `{run.report.parent.name}`"
     assert f"{100 * reference['bn_effect_acc']:.1f}%" in report
     assert f"{100 * paper_numbers.TABLE1['bn']['effect']:.1f}%" in report
     assert f"{100 * paper_numbers.TABLE1['svm']['object']:.1f}%" in report

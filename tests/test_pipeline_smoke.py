@@ -79,6 +79,7 @@ def test_categories_cover_every_interaction(smoke):
 def test_report_carries_the_reference_points_numbers(smoke):
     work, _ = smoke
     report = (work / "results/smoke" / paths.REPORT).read_text()
+    assert report.splitlines()[0] == "# aff: experiment `smoke`"  # the experiment's own run: no variant named
     for heading in ("Table 1", "Table 2", "Table 3", "Table 4", "Table 5", "Sweep summary",
                     "Planning with the learned affordances"):
         assert heading in report

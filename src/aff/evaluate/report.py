@@ -19,6 +19,7 @@ from aff.evaluate import paper_numbers as paper
 from aff.evaluate.queries import FULL_QUESTIONS
 from aff.markdown import table as _markdown
 from aff.paths import FIGURES_DIR, POINT_FIGURES, ExperimentPaths, PointPaths
+from aff.variants import BASE
 
 
 def read_tables(point_dir: str | os.PathLike) -> dict[str, pd.DataFrame]:
@@ -166,8 +167,9 @@ def build_report(exp_name: str, exp: ExperimentPaths, reference: tuple[int, int]
     t3, note3 = _table3(t)
     t4, t5, notes45 = _tables45(t, n)
     scores = t["network_scores"]
+    variant = exp.variant("summarize")
     out = [
-        f"# aff: experiment `{exp_name}`",
+        f"# aff: experiment `{exp_name}`" + ("" if variant == BASE else f", variant `{variant}`"),
         "",
         f"Reference point: object K = {k}, bottleneck = {b} (the paper's: K = {paper.OBJECT_K}, "
         f"bottleneck = {paper.BOTTLENECK}). Test split: {n} rows (the paper's: {paper.TEST_ROWS}); one standard error "

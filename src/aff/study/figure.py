@@ -36,7 +36,9 @@ def comparison_figure(table: pd.DataFrame, metrics: Sequence, seeds: Mapping[str
     width = 0.8 / len(variants)
     colours = plt.get_cmap("tab10" if len(variants) <= 10 else "tab20")
     widest = max(map(len, panels))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(max(9.0, 0.2 * widest * (len(variants) + 1)), 3.6 * len(panels)),
+    # an inch a bar group at least, so that its label (wrapped at 10 characters) stays clear of the next
+    per_group = max(1.0, 0.2 * (len(variants) + 1))
+    fig, axes = plt.subplots(len(panels), 1, figsize=(max(9.0, per_group * widest + 1.5), 3.6 * len(panels)),
                              squeeze=False)
     for ax, panel in zip(axes[:, 0], panels):
         x = np.arange(len(panel))
@@ -47,7 +49,7 @@ def comparison_figure(table: pd.DataFrame, metrics: Sequence, seeds: Mapping[str
             label = f"{variant} ({n} seeds)" if n >= 2 else f"{variant} (1 seed: no error bar)"
             ax.bar(x - 0.4 + width * (i + 0.5), np.nan_to_num(means), width, yerr=np.nan_to_num(sds) if n >= 2 else None,
                    capsize=2, color=colours(i), label=label, error_kw={"elinewidth": 0.8})
-        ax.set_xticks(x, ["\n".join(textwrap.wrap(m.short, 14)) for m in panel], fontsize=8)
+        ax.set_xticks(x, ["\n".join(textwrap.wrap(m.short, 10)) for m in panel], fontsize=8)
         ax.set_title(" · ".join(dict.fromkeys(m.group for m in panel)), fontsize=10)
         ax.set_ylabel("mean over seeds\n(fraction; NMI, ARI unitless)", fontsize=8)
         ax.set_xlim(-0.6, len(panel) - 0.4)
