@@ -179,8 +179,8 @@ def validate(cfg: DictConfig) -> DictConfig:
 
 
 def _check_tracking_env(tracking: schema.Tracking) -> None:
-    """The store ``MLFLOW_TRACKING_URI`` names where ``tracking.uri`` leaves it the say, checked
-    like the key (at ``snakemake -n`` and an app's start, not after its work)."""
+    """The store ``MLFLOW_TRACKING_URI`` names, where a null ``tracking.uri`` defers to it, checked
+    as the key is (at ``snakemake -n`` and an app's start, not after its work)."""
     env = os.environ.get("MLFLOW_TRACKING_URI")
     if tracking.enabled and tracking.uri is None and env:
         try:
