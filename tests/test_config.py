@@ -183,6 +183,31 @@ def test_bad_values_on_the_command_line_are_refused_the_same_way(override, key, 
     assert err.value.key == key
 
 
+@pytest.mark.parametrize("choice, clash", [("[pca,raw]", "pca and raw both choose cluster"),
+                                           ("[shape,no_shape]", "shape and no_shape both choose inputs")])
+def test_ablations_that_choose_the_same_group_are_refused(choice, clash):
+    # Hydra keeps the last one's choice alone: [shape,no_shape] would learn on all object features
+    with pytest.raises(ConfigError, match=rf"'ablation' = .*expected ablations that choose different config "
+                                          rf"groups; {clash}, and only the last would count") as err:
+        compose("smoke", [f"ablation={choice}"])
+    assert err.value.key == "ablation"
+
+
+def test_ablations_of_different_groups_combine():
+    cfg = validate(compose("smoke", ["ablation=[shape,mle]"]))
+    assert (cfg.inputs.object_set, cfg.bn.estimator) == ("shape", "mle")
+
+
+@pytest.mark.slow
+def test_an_app_refuses_ablations_of_one_group_before_its_work(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "aff.apps.learn_effects", "experiment=smoke", "ablation=[shape,no_shape]",
+                           f"paths.results={tmp_path / 'results'}", f"hydra.run.dir={tmp_path / 'hydra'}"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode != 0
+    assert "shape and no_shape both choose inputs" in done.stderr, done.stderr[-2000:]
+    assert not (tmp_path / "results").exists()
+
+
 def test_particles_are_checked_against_the_neighbours_only_where_the_particles_model_plans():
     with pytest.raises(ConfigError, match=r"up to plan.neighbours = 5") as err:  # smoke has 5 neighbours
         validate(compose("smoke", ["plan.particles=6", "plan.models=[paper,particles]"]))

@@ -145,11 +145,37 @@ def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictCon
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
+    check_ablations(overrides)
     overrides = [f"experiment={experiment}", *overrides]
     if GlobalHydra.instance().is_initialized():  # inside a Hydra app, on the same config tree
         return hydra_compose(config_name="config", overrides=overrides)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return hydra_compose(config_name="config", overrides=overrides)
+
+
+def check_ablations(overrides: Iterable[str]) -> None:
+    """Refuse ablations chosen together (``ablation=[shape,no_shape]``) that choose the same
+    config group: Hydra applies the last one's choice alone, and silently (conf/ablation/)."""
+    import yaml
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    chosen_ablations = [o for o in overrides if o.lstrip("+~").startswith("ablation=")]
+    for override in OverridesParser.create().parse_overrides(chosen_ablations):
+        names = override.value()
+        if not isinstance(names, list):
+            continue
+        chosen: dict[str, str] = {}
+        for name in names:
+            path = CONF_DIR / "ablation" / f"{name}.yaml"
+            defaults = (yaml.safe_load(path.read_text()) or {}).get("defaults", []) if path.is_file() else []
+            for entry in defaults:
+                for key in entry if isinstance(entry, dict) else ():
+                    group = key.split()[-1].lstrip("/")
+                    if group in chosen:
+                        raise ConfigError("ablation", names, f"ablations that choose different config groups; "
+                                                             f"{chosen[group]} and {name} both choose {group}, and "
+                                                             "only the last would count")
+                    chosen[group] = name
 
 
 @functools.lru_cache(maxsize=256)

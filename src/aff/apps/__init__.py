@@ -45,6 +45,9 @@ def stage_app(main: Main | None = None, *, uses_torch: bool = False, fixed_hash_
         @hydra.main(config_path=str(aff.config.CONF_DIR), config_name="config", version_base="1.3")
         @functools.wraps(fn)  # Hydra names the job after the app's own module (it unwraps)
         def run(cfg: DictConfig) -> None:
+            from hydra.core.hydra_config import HydraConfig
+
+            aff.config.check_ablations(HydraConfig.get().overrides.task)
             aff.config.validate(cfg)
             exp = run_paths(_stage_of(fn), cfg)
             if uses_torch:
