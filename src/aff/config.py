@@ -156,7 +156,6 @@ def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictCon
 def check_ablations(overrides: Iterable[str]) -> None:
     """Refuse ablations chosen together (``ablation=[shape,no_shape]``) that choose the same
     config group: Hydra applies the last one's choice alone, and silently (conf/ablation/)."""
-    import yaml
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     chosen_ablations = [o for o in overrides if o.lstrip("+~").startswith("ablation=")]
@@ -166,16 +165,22 @@ def check_ablations(overrides: Iterable[str]) -> None:
             continue
         chosen: dict[str, str] = {}
         for name in names:
-            path = CONF_DIR / "ablation" / f"{name}.yaml"
-            defaults = (yaml.safe_load(path.read_text()) or {}).get("defaults", []) if path.is_file() else []
-            for entry in defaults:
-                for key in entry if isinstance(entry, dict) else ():
-                    group = key.split()[-1].lstrip("/")
-                    if group in chosen:
-                        raise ConfigError("ablation", names, f"ablations that choose different config groups; "
-                                                             f"{chosen[group]} and {name} both choose {group}, and "
-                                                             "only the last would count")
-                    chosen[group] = name
+            for group in _ablation_groups(name):
+                if group in chosen:
+                    raise ConfigError("ablation", names, f"ablations that choose different config groups; "
+                                                         f"{chosen[group]} and {name} both choose {group}, and "
+                                                         "only the last would count")
+                chosen[group] = name
+
+
+def _ablation_groups(name: str) -> list[str]:
+    """The config groups that ``conf/ablation/<name>.yaml`` chooses (its ``override /<group>``
+    defaults); none for an unknown name, which Hydra's composition names."""
+    import yaml
+
+    path = CONF_DIR / "ablation" / f"{name}.yaml"
+    defaults = (yaml.safe_load(path.read_text()) or {}).get("defaults", []) if path.is_file() else []
+    return [key.split()[-1].lstrip("/") for entry in defaults if isinstance(entry, dict) for key in entry]
 
 
 @functools.lru_cache(maxsize=256)

@@ -123,7 +123,7 @@ def _check_states(frame: pd.DataFrame, dataset: Mapping, tables: Mapping[str, pd
         if len(values) < 2:
             group = dataset["descriptors"].get(node)
             table = tables[group["table"]["file"]] if group and group["table"] else trials
-            source = group["columns"] if group else [dataset["effects"][c.split(".", 1)[1]] for c in columns]
+            source = group["columns"] if group else [dataset["effects"][c] for c in dataset["nodes"][node]["columns"]]
             raise DatasetError(table.attrs["path"], f"every row gives node {node!r} the same value "
                                                     f"{values.iloc[0].tolist()}: one state, nothing to learn; "
                                                     "a node needs two values at least",
