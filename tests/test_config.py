@@ -248,7 +248,7 @@ def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():
     assert changed("bn.search.score=k2", "bn.search.black_list=[[dx,dy]]") == {"learn_structure", "dataset_fold"}
     assert changed("bn.nodes.shape_k=6") == {"factor_nodes"}
     assert changed("bn.structure=pc") == set()  # a wildcard of its jobs
-    assert changed("bn.structures=[fixed,pc]") == {"compare_structures", "dataset_fold"}
+    assert changed("bn.structures=[fixed,pc]") == {"compare_structures", "summarize", "dataset_fold"}  # the report links their DAGs
     assert changed("bn.equivalent_sample_size=2") == {"learn_point", "learn_structure", "dataset_fold"}
 
 

@@ -10,6 +10,7 @@ what an uninterrupted run must produce.
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -85,6 +86,14 @@ def test_report_carries_the_reference_points_numbers(smoke):
         assert heading in report
     metrics = json.loads((work / "results/smoke/sweep/object_k~7/bottleneck~3" / paths.METRICS).read_text())
     assert f"{100 * metrics['bn_effect_acc']:.1f}%" in report
+    # every link leads to a file, and every figure of the run but the other points' is linked
+    root = work / "results/smoke"
+    linked = {(root / target).resolve() for target in re.findall(r"\]\(([^)]+)\)", report)}
+    assert all(path.is_file() for path in linked)
+    figures = [*root.glob("figures/*.png"), *root.glob("sweep_figures/*.png"), *root.glob("structure/*/dag.png"),
+               *root.glob("sweep/object_k~7/bottleneck~3/figures/*.png")]
+    assert len(figures) == 1 + len(paths.FEATURE_FIGURES) + len(paths.SWEEP_HEATMAPS) + 3 + len(paths.POINT_FIGURES)  # 3 structures
+    assert {path.resolve() for path in figures} <= linked
 
 
 def test_mlflow_runs_agree_with_metrics_json(smoke):

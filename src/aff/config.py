@@ -81,7 +81,7 @@ STAGES: dict[str, dict[str, tuple[str, ...]]] = {
                "wildcards": (), "upstream": ()},
     "plan": {"reads": ("seed", "inputs", "plan", *SCENE_KEYS, *FEATURIZER_KEYS, "tracking"), "wildcards": (),
              "upstream": ("learn_point", "learn_svm", "oracle")},
-    "summarize": {"reads": ("sweep", "eval", "svm", "tracking"), "wildcards": (),
+    "summarize": {"reads": ("sweep", "eval", "svm", "bn.structures", "tracking"), "wildcards": (),
                   "upstream": ("evaluate_point", "plan", "compare_structures")},
     "factor_nodes": {"reads": ("bn.nodes", "cluster.n_init", "cluster.max_iter", "cluster.seed"), "wildcards": (),
                      "upstream": ("gather_features",)},

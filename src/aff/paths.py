@@ -68,9 +68,10 @@ SWEEP_HEATMAPS = {
 STRUCTURE_DIR = "structure"
 NODES = "nodes.parquet"  # interaction_id, split and one integer column per node
 NODE_STATES = "nodes.json"  # per node: its role and what each state means
+STRUCTURE_DAG = "dag.png"
 STRUCTURE_FILES = {  # file -> what it holds (the report's captions say more)
     "edges.csv": "the DAG's edges (source, target)",
-    "dag.png": "the DAG",
+    STRUCTURE_DAG: "the DAG",
     "metrics.json": "parameters, test log-likelihood, accuracies, search time",
 }
 STRUCTURE_COMPARISON = "comparison.csv"

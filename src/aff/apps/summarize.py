@@ -36,7 +36,8 @@ def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     planning, structure = exp.planning_report, exp.structure_report
     report = build_report(cfg.exp_name, exp, reference, summary, aff.config.to_container(cfg)["svm"],
                           planning.read_text() if planning.is_file() else None,
-                          structure.read_text() if structure.is_file() else None)
+                          structure.read_text() if structure.is_file() else None,
+                          cfg.bn.structures if structure.is_file() else ())
     if cfg.tracking.enabled:
         # the report goes to MLflow before it is written in place: report.md means "all done"
         with tempfile.TemporaryDirectory() as tmp:

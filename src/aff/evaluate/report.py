@@ -11,14 +11,14 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import pandas as pd
 
 from aff.evaluate import paper_numbers as paper
 from aff.evaluate.queries import FULL_QUESTIONS
 from aff.markdown import table as _markdown
-from aff.paths import FIGURES_DIR, POINT_FIGURES, ExperimentPaths, PointPaths
+from aff.paths import FIGURES_DIR, POINT_FIGURES, STRUCTURE_DAG, SWEEP_HEATMAPS, ExperimentPaths, PointPaths
 from aff.variants import BASE
 
 
@@ -153,10 +153,12 @@ def _link(path: Path, exp: ExperimentPaths) -> str:
 
 
 def build_report(exp_name: str, exp: ExperimentPaths, reference: tuple[int, int], summary: pd.DataFrame,
-                 svm_settings: Mapping, planning: str | None = None, structure: str | None = None) -> str:
+                 svm_settings: Mapping, planning: str | None = None, structure: str | None = None,
+                 structures: Sequence[str] = ()) -> str:
     """The report's markdown; ``svm_settings`` is the ``svm`` config group the SVMs were fitted with,
     ``planning`` the planning stage's markdown section (``planning/planning.md``) and ``structure``
-    the structure comparison's (``structure/structure.md``), each if it ran."""
+    the structure comparison's (``structure/structure.md``), each if it ran; ``structures`` the
+    structures whose DAGs that comparison drew."""
     k, b = reference
     point_dir = exp.point(k, b).evaluated_dir
     t = read_tables(point_dir)
@@ -207,7 +209,11 @@ def build_report(exp_name: str, exp: ExperimentPaths, reference: tuple[int, int]
         "", f"- [one interaction: the scene and its range images]({_link(exp.scene_figure, exp)})",
         f"- [Fig. 4: one cylinder's features]({_link(exp.feature_figures[0], exp)}), "
         f"[mean features per object type]({_link(exp.feature_figures[1], exp)})",
-        *[f"- [{caption}]({rel / FIGURES_DIR / name})" for name, caption in POINT_FIGURES.items()], "",
+        *[f"- [{caption}]({rel / FIGURES_DIR / name})" for name, caption in POINT_FIGURES.items()],
+        *[f"- [sweep heat map: {caption}]({_link(exp.sweep_heatmap(metric), exp)})"
+          for metric, caption in SWEEP_HEATMAPS.items()],
+        *[f"- [the DAG of structure `{name}`]({_link(exp.structure_dir(name) / STRUCTURE_DAG, exp)})"
+          for name in structures], "",
         "## Where our numbers differ from the paper's, and why",
         "",
         *_differences(t, n, quality, svm_settings),
