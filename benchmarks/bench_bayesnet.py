@@ -22,7 +22,7 @@ QUERIES = [(("action", "object"), ("effect",)), (("object",), ("action", "effect
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--rows", type=int, default=10_000)
     parser.add_argument("--pgmpy-rows", type=int, default=500)
     args = parser.parse_args()

@@ -11,6 +11,7 @@ per rule, the jobs' summed wall seconds, the longest job's, their CPU seconds an
 benchmark files).
 """
 
+import argparse
 import os
 import subprocess
 import sys
@@ -59,5 +60,7 @@ def run(case: str) -> None:
 
 
 if __name__ == "__main__":
-    for case in sys.argv[1:] or list(CASES):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("cases", nargs="*", choices=list(CASES), default=list(CASES), metavar="small|large")
+    for case in parser.parse_args().cases:
         run(case)

@@ -30,7 +30,7 @@ def random_network(rng: np.random.Generator, k: int, e: int) -> AffordanceNetwor
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--rows", type=int, default=4288)
     args = parser.parse_args()
     rng = np.random.default_rng(0)

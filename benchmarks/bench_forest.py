@@ -16,6 +16,7 @@ import time
 import numpy as np
 import pandas as pd
 import plan_point
+from overrides_cli import key_values
 
 from aff.data.shards import ACTIONS
 from aff.learn.inputs import action_index, train_mask
@@ -52,4 +53,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main(key_values(sys.argv[1:], __doc__))

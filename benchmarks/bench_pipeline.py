@@ -54,7 +54,7 @@ def last_run_wall_time(log_dir: Path, experiment: str) -> tuple[Path, float] | N
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("experiment", nargs="?", default="paper")
     parser.add_argument("--directory", type=Path, default=ROOT)
     args = parser.parse_args()

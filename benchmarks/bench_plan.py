@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 import plan_point
+from overrides_cli import key_values
 
 from aff.plan.goals import make_goals
 from aff.plan.search import NoPlanFound, best_first, exhaustive, most_likely_to_succeed
@@ -60,4 +61,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main(key_values(sys.argv[1:], __doc__))

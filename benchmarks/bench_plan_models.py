@@ -27,6 +27,7 @@ from dataclasses import replace
 
 import pandas as pd
 import plan_point
+from overrides_cli import key_values
 
 from aff.plan.closed_loop import PlanningWorld, run_episode
 from aff.plan.goals import make_goals
@@ -75,4 +76,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main(key_values(sys.argv[1:], __doc__))

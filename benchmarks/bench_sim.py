@@ -12,10 +12,10 @@ with that commit's ``src`` first on ``PYTHONPATH``.
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import resource
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -49,5 +49,8 @@ def main(n: int, as_json: bool = False) -> None:
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--json"]
-    main(int(args[0]) if args else 200, as_json="--json" in sys.argv[1:])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("n_interactions", type=int, nargs="?", default=200)
+    parser.add_argument("--json", action="store_true", help="one JSON line instead of the figures")
+    args = parser.parse_args()
+    main(args.n_interactions, as_json=args.json)

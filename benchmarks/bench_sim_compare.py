@@ -11,6 +11,7 @@ the old commit's tree with ``git worktree add /tmp/sim-old d433b25``, then
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import statistics
@@ -53,7 +54,9 @@ def main(old_tree: Path, n: int, rounds: int) -> None:
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    if not args:
-        raise SystemExit(__doc__)
-    main(Path(args[0]), int(args[1]) if len(args) > 1 else 300, int(args[2]) if len(args) > 2 else 3)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("old_tree", type=Path, help="a worktree of the older commit")
+    parser.add_argument("n_interactions", type=int, nargs="?", default=300)
+    parser.add_argument("rounds", type=int, nargs="?", default=3)
+    args = parser.parse_args()
+    main(args.old_tree, args.n_interactions, args.rounds)

@@ -104,7 +104,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("experiment", choices=["smoke", "paper"])
     parser.add_argument("--scratch", type=Path, help="folder for both runs (default: a new one in /tmp)")
-    parser.add_argument("--keep", action="store_true", help="keep both runs' folders")
+    parser.add_argument("--keep", action="store_true", help="keep both runs' folders (a --scratch folder is always kept)")
     args = parser.parse_args()
     try:
         partitions = preflight.check_slurm()

@@ -5,17 +5,20 @@ each structure's search, CPT fit and test measures (the stage's work, without th
 
 The target (issue 12): a search over about 10 nodes on 42,000 rows in at most 60 s on one
 core. Prints the node-table time, then per structure: search seconds, edges, parameters,
-test log-likelihood per row and the three questions' accuracies.
+test log-likelihood per row and the three questions' accuracies. It runs under the stage's
+``PYTHONHASHSEED`` (``aff.apps.run_with_fixed_hash_seed``): pgmpy's hill climbing breaks ties in
+the order of sets of strings, so under another seed it may learn another graph than the stage.
 """
 
+import argparse
 import os
-import sys
 import time
 import warnings
 
 for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(var, "1")  # one core, before numpy and scikit-learn start their pools
 
+from aff.apps import run_with_fixed_hash_seed  # noqa: E402
 from aff.config import compose, to_container  # noqa: E402
 from aff.learn.factored import factored_table  # noqa: E402
 from aff.learn.inputs import read_features  # noqa: E402
@@ -23,9 +26,8 @@ from aff.learn.nodes import FACTORED_NODES, roles_of  # noqa: E402
 from aff.learn.structure import evaluate  # noqa: E402
 
 
-def main() -> None:
+def main(path: str) -> None:
     warnings.simplefilter("ignore", FutureWarning)
-    path = sys.argv[1] if len(sys.argv) > 1 else "results/paper/features.parquet"
     cfg = to_container(compose("paper"))
     bn = cfg["bn"]
     df = read_features(path)
@@ -44,4 +46,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("features", nargs="?", default="results/paper/features.parquet")
+    features = parser.parse_args().features
+    run_with_fixed_hash_seed(__file__)
+    main(features)

@@ -39,7 +39,7 @@ def jobs_since(results: Path, start: float) -> pd.DataFrame:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("experiment")
     parser.add_argument("study")
     parser.add_argument("--directory", type=Path, default=ROOT)

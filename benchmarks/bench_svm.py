@@ -33,7 +33,7 @@ from synthetic_features import synthetic_features  # noqa: E402
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--rows", type=int, default=42_000)
     parser.add_argument("--skip-all-rows", action="store_true")
     parser.add_argument("--features", help="a real features.parquet instead of the synthetic table")

@@ -23,6 +23,7 @@ import sys
 import numpy as np
 import pandas as pd
 import plan_point
+from overrides_cli import key_values
 from sklearn.metrics import log_loss
 
 from aff.data.shards import ACTIONS
@@ -62,4 +63,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main(key_values(sys.argv[1:], __doc__))

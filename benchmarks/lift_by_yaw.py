@@ -26,6 +26,7 @@ import sys
 import numpy as np
 import pandas as pd
 import plan_point
+from overrides_cli import key_values
 
 from aff.data.shards import ACTIONS, read_shard
 from aff.learn.inputs import action_index, train_mask
@@ -94,4 +95,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main(key_values(sys.argv[1:], __doc__))

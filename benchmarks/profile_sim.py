@@ -24,7 +24,7 @@ on a shared machine do not land in the phases as waiting.
 
 from __future__ import annotations
 
-import sys
+import argparse
 import tempfile
 import time
 from collections import defaultdict
@@ -120,4 +120,6 @@ def main(n: int) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 200)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("n_interactions", type=int, nargs="?", default=200)
+    main(parser.parse_args().n_interactions)

@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+from overrides_cli import key_values
 
 from aff.config import compose, validate
 from aff.data.atomic import write_text
@@ -80,4 +81,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    main(key_values(sys.argv[1:], __doc__))

@@ -18,4 +18,6 @@ from snakemake.cli import main
 benchmark.benchmarked.__wrapped__.__defaults__ = (None, None, benchmark.BENCHMARK_INTERVAL_SHORT)
 
 if __name__ == "__main__":
+    if "-h" in sys.argv or "--help" in sys.argv:
+        print(__doc__)  # what this wrapper does, before Snakemake's own options
     sys.exit(main())

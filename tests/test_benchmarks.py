@@ -66,3 +66,32 @@ def test_a_renamed_function_is_caught():
 
 def test_there_are_benchmarks():
     assert len(BENCHMARKS) > 10
+
+
+SCRIPTS = [s for s in BENCHMARKS if 'if __name__ == "__main__":' in s.read_text()]
+
+
+@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
+def test_a_benchmark_answers_help_with_its_docstring_and_runs_nothing(script, monkeypatch, capsys):
+    import os
+    import runpy
+    import sys
+
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # bench_structure sets them
+        monkeypatch.setenv(var, os.environ.get(var, "1"))
+    monkeypatch.setattr(sys, "argv", [str(script), "--help"])
+    monkeypatch.syspath_prepend(str(script.parent))
+    with pytest.raises(SystemExit) as exit_:
+        runpy.run_path(str(script), run_name="__main__")
+    assert exit_.value.code in (0, None)
+    first_line = ast.get_docstring(ast.parse(script.read_text())).splitlines()[0]
+    assert first_line.split("``")[0][:40] in " ".join(capsys.readouterr().out.split())
+
+
+def test_a_bare_word_among_key_values_is_refused_by_name(monkeypatch):
+    monkeypatch.syspath_prepend(str(BENCHMARKS[0].parent))
+    from overrides_cli import key_values
+
+    assert key_values(["experiment=smoke", "plan.models=[paper]"], "doc") == ["experiment=smoke", "plan.models=[paper]"]
+    with pytest.raises(SystemExit, match="^oracle: expected key=value"):
+        key_values(["experiment=smoke", "oracle"], "doc")

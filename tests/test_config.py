@@ -44,7 +44,7 @@ def test_paper_experiment_is_the_papers_scale_and_grid():
 def test_the_groups_defaults_are_the_schemas():
     cfg = aff.config.to_container(compose("paper"))
     for group, model in schema.GROUPS.items():
-        assert model.model_validate(cfg[group]) == model.model_validate(cfg[group])  # valid
+        model.model_validate(cfg[group])  # the composed defaults pass their own schema
         assert set(cfg[group]) == set(model.model_fields), group
     assert cfg["ae"]["bottleneck"] == schema.Autoencoder.model_fields["bottleneck"].default
 
@@ -215,9 +215,23 @@ def test_particles_are_checked_against_the_neighbours_only_where_the_particles_m
     validate(compose("smoke", ["plan.particles=6", "plan.models=[paper,local]"]))
 
 
-def test_null_means_all_training_rows_and_every_shard():
-    validate(compose("smoke", ["svm.max_train_rows=null", "sim.shard=null"]))
-    validate(compose("smoke", ["sim.shard=1"]))
+def test_null_means_all_training_rows_and_every_shard(monkeypatch):
+    import numpy as np
+
+    import aff.sim.dataset as dataset
+    from aff.learn.svm import BaselineSVM
+
+    cfg = validate(compose("smoke", ["svm.max_train_rows=null", "sim.shard=null"]))
+    assert cfg.svm.max_train_rows is None and cfg.sim.shard is None
+    X = np.random.default_rng(0).normal(size=(60, 2))
+    y = (X[:, 0] > 0).astype(int)
+    assert BaselineSVM(max_train_rows=cfg.svm.max_train_rows).fit(X, y).svc_.shape_fit_[0] == 60
+    assert BaselineSVM(max_train_rows=20).fit(X, y).svc_.shape_fit_[0] == 20
+    simulated = []
+    monkeypatch.setattr(dataset, "simulate_shard", lambda cfg, shard, out: simulated.append(shard))
+    dataset.simulate(cfg, "unused")
+    dataset.simulate(validate(compose("smoke", ["sim.shard=1"])), "unused")
+    assert simulated == [*range(cfg.sim.n_shards), 1]
 
 
 def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():

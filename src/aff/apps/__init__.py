@@ -59,7 +59,7 @@ def stage_app(main: Main | None = None, *, uses_torch: bool = False, fixed_hash_
 
         @functools.wraps(run)
         def pinned() -> None:
-            run_with_fixed_hash_seed(_module_of(fn))
+            run_with_fixed_hash_seed("-m", _module_of(fn))
             run()
 
         return pinned
@@ -70,11 +70,12 @@ def stage_app(main: Main | None = None, *, uses_torch: bool = False, fixed_hash_
 HASH_SEED = "0"
 
 
-def run_with_fixed_hash_seed(module: str) -> None:
-    """Replace this process by ``python -m <module>`` with the same arguments and
-    ``PYTHONHASHSEED=0``, unless it has that seed already (Python reads it only at start)."""
+def run_with_fixed_hash_seed(*program: str) -> None:
+    """Replace this process by ``python <program>`` (``-m <module>``, or a script's path) with the
+    same arguments and ``PYTHONHASHSEED=0``, unless it has that seed already (Python reads it
+    only at start)."""
     if os.environ.get("PYTHONHASHSEED") != HASH_SEED:
-        os.execve(sys.executable, [sys.executable, "-m", module, *sys.argv[1:]],
+        os.execve(sys.executable, [sys.executable, *program, *sys.argv[1:]],
                   {**os.environ, "PYTHONHASHSEED": HASH_SEED})
 
 
