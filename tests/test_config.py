@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
-from omegaconf import OmegaConf
+from omegaconf import OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 import aff.config
@@ -78,7 +78,12 @@ def smoke_with(override: str):
     parsed = OverridesParser.create().parse_override(override)
     cfg = copy.deepcopy(composed("smoke"))
     OmegaConf.set_readonly(cfg, False)
-    OmegaConf.update(cfg, parsed.key_or_group, parsed.value(), merge=True, force_add=parsed.is_add())
+    if parsed.is_delete():
+        parent, _, last = parsed.key_or_group.rpartition(".")
+        with open_dict(cfg):
+            del OmegaConf.select(cfg, parent)[last]
+    else:
+        OmegaConf.update(cfg, parsed.key_or_group, parsed.value(), merge=True, force_add=parsed.is_add())
     return cfg
 
 
@@ -140,6 +145,7 @@ BAD_VALUES = [
     ("tracking.ui_host=''", "tracking.ui_host", "a string of at least 1 character"),
     ("exp_name=a-b", "exp_name", "matching"),
     ("+sim.camera.fov=40", "sim.camera.fov", "no such key; known keys: .*'near'"),
+    ("~sim.camera.near", "sim.camera.near", r"cannot be deleted \(~key\); set it instead"),  # the schema would fill it
     ("sim.shard=-1", "sim.shard", ">= 0"),  # any other index: shard i is the same at every sim.n_shards
     # across keys
     ("sim.camera.far=0.05", "sim.camera.far", "above sim.camera.near"),
@@ -172,12 +178,13 @@ def test_a_relative_store_from_the_environment_is_refused_as_the_key_would_be(mo
     validate(smoke_with("tracking.enabled=false"))  # nothing is logged
 
 
-THROUGH_HYDRA = ("sim.camera.height=1.5", "tracking.enabled=yes", "ae.lr=0", "+sim.camera.fov=40", "sim.camera.far=0.05")
+THROUGH_HYDRA = ("sim.camera.height=1.5", "tracking.enabled=yes", "ae.lr=0", "+sim.camera.fov=40", "~sim.camera.near",
+                 "sim.camera.far=0.05")
 
 
 @pytest.mark.parametrize("override, key, expected", [case for case in BAD_VALUES if case[0] in THROUGH_HYDRA])
 def test_bad_values_on_the_command_line_are_refused_the_same_way(override, key, expected):
-    # two types, a range, an added key and a check across keys, each through a whole composition
+    # two types, a range, an added key, a deleted one and a check across keys, each through a whole composition
     with pytest.raises(ConfigError, match=expected) as err:
         validate(compose("smoke", [override]))
     assert err.value.key == key

@@ -102,6 +102,19 @@ def test_a_dataset_run_moves_only_its_own_stages(overrides, stages):
     assert moved("dataset=icub_hand_posture", *overrides) == stages
 
 
+@pytest.mark.parametrize("override", ["sim.camera.far=3", "perception.gaussian_sigma=1",
+                                      "bn.equivalent_sample_size=5.0", "eval.latent_views=[[30.0,45.0],[80,0]]"])
+def test_a_default_written_another_way_is_the_base_run_and_reruns_nothing(override):
+    """3 for the float 3.0 (and 5.0 for conf's 5) is the value the schema and the apps read: no
+    variant, and every rerun trigger the base run's (the trigger used to hash 3 and 3.0 apart, so
+    the base run's jobs ran again in its own folder, and once more without the override)."""
+    from aff.config import composed, stage_hash
+
+    assert moved(override) == set()
+    base, other = composed("smoke", ()), composed("smoke", (override,))
+    assert {s: stage_hash(other, s) for s in EVERY_STAGE} == {s: stage_hash(base, s) for s in EVERY_STAGE}
+
+
 def test_overrides_valid_only_together_all_name_the_variant():
     # a node switched to k-means needs its k and no bin edges: any two alone are no valid contract
     switch = ("dataset.nodes.effect_x.method=kmeans", "~dataset.nodes.effect_x.edges=[-0.06,-0.025,0.025,0.06]",

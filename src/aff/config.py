@@ -204,9 +204,26 @@ def validate(cfg: DictConfig) -> DictConfig:
         model = schema.Root.model_validate(data)
     except ValidationError as exc:
         raise schema_error(exc.errors()) from None
+    absent = _absent(data, model.model_dump(mode="json"))
+    if absent:
+        raise ConfigError(absent, None, "a value: the stages read every key of the schema from the "
+                                        "configuration, so a key cannot be deleted (~key); set it instead")
     _check_across_keys(model)
     _check_tracking_env(model.tracking)
     return cfg
+
+
+def _absent(data: dict, full: dict, prefix: str = "") -> str | None:
+    """The first key of the schema's ``full`` dump that ``data`` lacks, dotted; the dataset
+    contract's section holds only what its file sets, the rest is its defaults."""
+    for key, value in full.items():
+        if key not in data:
+            return prefix + key
+        if isinstance(value, dict) and isinstance(data[key], dict) and prefix + key != "dataset":
+            inner = _absent(data[key], value, f"{prefix}{key}.")
+            if inner:
+                return inner
+    return None
 
 
 def _check_tracking_env(tracking: schema.Tracking) -> None:
@@ -490,6 +507,25 @@ def _plain(cfg: DictConfig) -> dict:
     return _PLAIN[id(cfg)][1]
 
 
+_CANONICAL: dict[int, tuple[DictConfig, dict]] = {}
+
+
+def _canonical(cfg: DictConfig) -> dict:
+    """``cfg`` as the schema reads it (``Root``'s JSON dump), shared for a read-only config like
+    :func:`_plain`. The rerun triggers and the variants hash and compare this, not the values as
+    written: ``sim.camera.far=3`` is the float default 3.0, as the apps compute with it, and a
+    dataset key set to its default is that default."""
+    if OmegaConf.is_readonly(cfg) and id(cfg) in _CANONICAL:
+        return _CANONICAL[id(cfg)][1]
+    try:
+        data = schema.Root.model_validate(_plain(cfg)).model_dump(mode="json")
+    except ValidationError as exc:
+        raise schema_error(exc.errors()) from None
+    if OmegaConf.is_readonly(cfg):
+        _CANONICAL[id(cfg)] = (cfg, data)
+    return data
+
+
 def _select(data: dict, key: str) -> Any:
     """The value of a dotted key; None below a section that is null (``dataset`` of a simulated experiment)."""
     for part in key.split("."):
@@ -517,11 +553,10 @@ def _drop(data: dict, key: str) -> None:
         data.pop(last, None)
 
 
-def covered(cfg: DictConfig | dict, keys: Iterable[str], without: Iterable[str] = ()) -> dict:
-    """The values of ``keys`` (sections or dotted keys), less the runtime keys and ``without``."""
-    data = _plain(cfg) if isinstance(cfg, DictConfig) else json.loads(json.dumps(cfg, default=str))
-    if data.get("dataset") is not None:  # with its defaults: a key set to its default is the same config
-        data = {**data, "dataset": _filled(data["dataset"])}
+def covered(cfg: DictConfig, keys: Iterable[str], without: Iterable[str] = ()) -> dict:
+    """The values of ``keys`` (sections or dotted keys) as the schema reads them, less the
+    runtime keys and ``without``."""
+    data = _canonical(cfg)
     out: dict = {}
     for key in (k for pattern in keys for k in _expand(data, pattern)):
         node = out
