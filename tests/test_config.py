@@ -9,9 +9,7 @@ from pathlib import Path
 
 import pytest
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from hydra.errors import HydraException
 from omegaconf import OmegaConf, open_dict
-from omegaconf.errors import OmegaConfBaseException
 
 import aff.config
 from aff import schema
@@ -64,11 +62,6 @@ def test_every_key_is_documented():
             elif not field.description and not model.__doc__:
                 yield prefix + name
     assert list(undocumented(schema.Root)) == []
-
-
-def test_unknown_key_is_named_by_hydra():
-    with pytest.raises((HydraException, OmegaConfBaseException), match="no_such_key"):
-        compose("smoke", ["sim.no_such_key=3"])
 
 
 def smoke_with(override: str):
@@ -154,6 +147,9 @@ BAD_VALUES = [
     ("perception.workspace.x_max=-0.7", "perception.workspace.x_max", "above perception.workspace.x_min"),
     ("perception.workspace.z_max=0.0", "perception.workspace.z_max", "above perception.table_margin"),
     ("ae.bottleneck=43", "ae.bottleneck", "below the 43 object features"),
+    ("sim.actions=[lift]", "sim.actions", "at least two actions"),  # else learn_svm failed, after the simulation
+    ("sim.interactions_per_shard=5", "sim.interactions_per_shard", "would never simulate box_large, pitcher$"),
+    ("perception.test_fraction=0.001", "perception.test_fraction", r"of the 48 interactions .* 48 train and 0 test"),
     ("sweep.reference.object_k=8", "sweep.reference.object_k", r"one of sweep.object_k \[5, 7\]"),
     ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
     # the default plan.models has boosted, whose trees learn the lift from its rows
@@ -187,6 +183,15 @@ def test_bad_values_on_the_command_line_are_refused_the_same_way(override, key, 
     # two types, a range, an added key, a deleted one and a check across keys, each through a whole composition
     with pytest.raises(ConfigError, match=expected) as err:
         validate(compose("smoke", [override]))
+    assert err.value.key == key
+
+
+@pytest.mark.parametrize("override, key, known", [("sim.camera.hieght=1", "sim.camera.hieght", "'height'"),
+                                                 ("sim.nope.x=1", "sim.nope", "'camera'")])
+def test_a_misspelt_key_is_named_with_the_keys_there_are(override, key, known):
+    # Hydra alone says "Could not override ... To append to your config use +key=...", which is refused too
+    with pytest.raises(ConfigError, match=rf"'{key}' = '1': expected no such key; known keys: \[.*{known}") as err:
+        compose("smoke", [override])
     assert err.value.key == key
 
 

@@ -12,7 +12,7 @@ import pytest
 
 from aff import variants
 from aff.data.features import STATES, columns, feature_names
-from aff.data.shards import ShardError
+from aff.data.shards import OBJECT_TYPES, ShardError
 from aff.paths import ExperimentPaths
 from aff.perception.featurize_shards import (
     features_schema,
@@ -305,14 +305,19 @@ def test_hydra_apps_featurize_the_configured_shards_and_gather_them(shards, tmp_
 
 
 def test_feature_figures_are_written(features, tmp_path):
-    from aff.apps.feature_figures import plot_feature_figures
+    from aff.apps.feature_figures import example_interaction, plot_feature_figures
     path = tmp_path / "features.parquet"
     pq.write_table(features, path)
     written = plot_feature_figures(path, tmp_path / "figures")
     assert [p.name for p in written] == ["features_cylinder.png", "features_by_object.png"]
     for p in written:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
-    no_cylinder = features.filter(pa.compute.invert(pa.compute.starts_with(features["object_type"], "cylinder")))
-    pq.write_table(no_cylinder, path)
-    with pytest.raises(ValueError, match="no cylinder"):
-        plot_feature_figures(path, tmp_path / "figures")
+    # the paper's figure shows a cylinder; an experiment that simulates none (sim.objects) gets its first type's
+    df = features.to_pandas()
+    cylinders = df[df.object_type.str.startswith("cylinder")]
+    assert example_interaction(df).interaction_id == cylinders.interaction_id.min()
+    no_cylinder = df[~df.object_type.str.startswith("cylinder")]
+    first = [t for t in OBJECT_TYPES if t in set(no_cylinder.object_type)][0]
+    assert example_interaction(no_cylinder).interaction_id == no_cylinder[no_cylinder.object_type == first].interaction_id.min()
+    pq.write_table(pa.Table.from_pandas(no_cylinder, preserve_index=False), path)
+    assert [p.name for p in plot_feature_figures(path, tmp_path / "figures")] == [p.name for p in written]

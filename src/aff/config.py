@@ -26,6 +26,7 @@ from pydantic import ValidationError
 from aff import schema
 from aff.data.features import feature_names
 from aff.learn.nodes import FACTORED_NODES
+from aff.perception.split import test_rows
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
@@ -139,18 +140,37 @@ _register_schema()
 def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictConfig:
     """The configuration for ``experiment`` plus Hydra ``overrides`` (not yet checked).
 
-    Unknown keys and malformed overrides raise Hydra's own errors, which name the key.
+    An unknown key raises a ConfigError naming the keys there are; malformed overrides raise
+    Hydra's own errors, which name the key.
     """
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
+    from hydra.errors import ConfigCompositionException
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError
 
     check_ablations(overrides)
     overrides = [f"experiment={experiment}", *overrides]
-    if GlobalHydra.instance().is_initialized():  # inside a Hydra app, on the same config tree
-        return hydra_compose(config_name="config", overrides=overrides)
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return hydra_compose(config_name="config", overrides=overrides)
+    try:
+        if GlobalHydra.instance().is_initialized():  # inside a Hydra app, on the same config tree
+            return hydra_compose(config_name="config", overrides=overrides)
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            return hydra_compose(config_name="config", overrides=overrides)
+    except ConfigCompositionException as exc:
+        # a misspelt key: Hydra's "Could not override" names it but suggests +key=..., which the
+        # schema refuses in turn; say which keys there are, as for an added key
+        cause = exc.__cause__
+        if isinstance(cause, (ConfigAttributeError, ConfigKeyError)) and getattr(cause, "full_key", None):
+            raise _unknown_key(cause.full_key, overrides) from None
+        raise
+
+
+def _unknown_key(key: str, overrides: list[str]) -> ConfigError:
+    """A ConfigError for an override of ``key``, which no section of the schema has."""
+    value = next((o.split("=", 1)[1] for o in overrides if o.lstrip("+~").split("=", 1)[0].startswith(key)), None)
+    parent = _model_at(tuple(key.split(".")[:-1]), schema.Root)
+    known = f"; known keys: {sorted(parent.model_fields)}" if parent is not None else ""
+    return ConfigError(key, value, f"no such key{known}")
 
 
 def check_ablations(overrides: Iterable[str]) -> None:
@@ -360,10 +380,28 @@ def _check_across_keys(c: schema.Root) -> None:
     require(max(sweep.bottleneck) < n_inputs, "sweep.bottleneck", sweep.bottleneck,
             f"bottlenecks below the {n_inputs} object features")
     if c.dataset is None:
+        _check_simulated_data(sim, c.perception.test_fraction)
         check_structure_search(c.bn.search, FACTORED_NODES)
     else:
         check_dataset(c.dataset)
         check_structure_search(c.bn.search, dataset_roles(c.dataset.model_dump()))
+
+
+def _check_simulated_data(sim: schema.Sim, test_fraction: float) -> None:
+    """What the simulated data must hold for learning to start: two actions or more (the network
+    and the SVM baselines predict the action), every object type and action in every shard
+    (each shard draws them in turn, from the first), and rows on both sides of the split."""
+    require(len(sim.actions) >= 2, "sim.actions", sim.actions,
+            "at least two actions: the network and the SVM baselines predict the action from the object and the effect")
+    for key, drawn in (("objects", sim.objects), ("actions", sim.actions)):
+        require(sim.interactions_per_shard >= len(drawn), "sim.interactions_per_shard", sim.interactions_per_shard,
+                f"at least one interaction per entry of sim.{key} ({len(drawn)}): a shard draws them in turn from "
+                f"the first, so {sim.interactions_per_shard} would never simulate {', '.join(drawn[sim.interactions_per_shard:])}")
+    n = sim.n_shards * sim.interactions_per_shard
+    n_test = test_rows(test_fraction, n)
+    require(0 < n_test < n, "perception.test_fraction", test_fraction,
+            f"a fraction that leaves rows on both sides of the split of the {n} interactions "
+            f"(sim.n_shards x sim.interactions_per_shard); it makes {n - n_test} train and {n_test} test rows")
 
 
 def dataset_contract(cfg: DictConfig) -> dict:

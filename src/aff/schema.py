@@ -190,9 +190,11 @@ class Sim(Section):
     shard: Optional[Annotated[int, Field(ge=0)]] = Field(None, json_schema_extra=RUNTIME)
     """which shard a job simulates: null = all shards in turn (python -m aff.apps.simulate sim.shard=3)"""
     objects: distinct_list(ObjectType) = list(OBJECT_TYPES)
-    """object types drawn in turn (balanced over each shard)"""
+    """object types drawn in turn in each shard, in a shuffled order: each as often, but the first
+    (interactions_per_shard mod their number) once more per shard (the paper run: 6,006
+    interactions each, the pitcher 5,964)"""
     actions: distinct_list(Action) = list(ACTIONS)
-    """actions drawn in turn (balanced over each shard)"""
+    """actions drawn in turn in each shard, as the objects are (the paper run: 10,500 each)"""
     physics: Physics = Physics()
     table: Table = Table()
     robot: Robot = Robot()

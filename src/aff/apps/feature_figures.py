@@ -3,7 +3,8 @@
 Writes into the experiment's ``figures/``:
 
 * ``features_cylinder.png``: the 43 initial features of one cylinder (the first by
-  interaction id), bars coloured by group (visibility, position, shape);
+  interaction id), bars coloured by group (visibility, position, shape); in an experiment
+  that simulates no cylinder (``sim.objects``), of the first object of the first type;
 * ``features_by_object.png``: the same for the mean initial features of each object type.
 """
 
@@ -34,10 +35,7 @@ def plot_feature_figures(features_path: str | os.PathLike, figures_dir: str | os
     df = pd.read_parquet(required(features_path, "gather_features"))
     names = feature_names(n_bins_of(list(df.columns)))
     init = columns("init", names=names)
-    cylinders = df[df.object_type.str.startswith("cylinder")].sort_values("interaction_id")
-    if cylinders.empty:
-        raise ValueError(f"{features_path}: no cylinder_* interaction to draw")
-    one = cylinders.iloc[0]
+    one = example_interaction(df)
     figures_dir = Path(figures_dir)
 
     fig, ax = plt.subplots(figsize=(12, 3.5))
@@ -56,6 +54,14 @@ def plot_feature_figures(features_path: str | os.PathLike, figures_dir: str | os
     axes[0, 0].legend(handles=_legend(), loc="upper right")
     written.append(_save(fig, figures_dir / FEATURE_FIGURES[1]))
     return written
+
+
+def example_interaction(df: pd.DataFrame) -> pd.Series:
+    """The row Fig. 4 draws: the first cylinder by interaction id, as the paper shows one; in an
+    experiment without cylinders, the first interaction of the first object type it simulates."""
+    cylinders = df[df.object_type.str.startswith("cylinder")]
+    first_type = df[df.object_type == min(df.object_type.unique(), key=OBJECT_TYPES.index)]
+    return (first_type if cylinders.empty else cylinders).sort_values("interaction_id").iloc[0]
 
 
 def _group(name: str) -> str:

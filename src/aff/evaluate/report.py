@@ -207,7 +207,7 @@ def build_report(exp_name: str, exp: ExperimentPaths, reference: tuple[int, int]
         "The structure stages have not run (python -m aff.apps.compare_structures).", "",
         "## Figures",
         "", f"- [one interaction: the scene and its range images]({_link(exp.scene_figure, exp)})",
-        f"- [Fig. 4: one cylinder's features]({_link(exp.feature_figures[0], exp)}), "
+        f"- [Fig. 4: one cylinder's features (another type's if none was simulated)]({_link(exp.feature_figures[0], exp)}), "
         f"[mean features per object type]({_link(exp.feature_figures[1], exp)})",
         *[f"- [{caption}]({rel / FIGURES_DIR / name})" for name, caption in POINT_FIGURES.items()],
         *[f"- [sweep heat map: {caption}]({_link(exp.sweep_heatmap(metric), exp)})"

@@ -11,6 +11,8 @@ perception settings.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 _MASK64 = (1 << 64) - 1
@@ -32,6 +34,11 @@ def split_labels(interaction_id: np.ndarray, action: np.ndarray, object_type: np
     return np.where(rank < n_test[code], "test", "train").astype(object)
 
 
+def test_rows(fraction: float, n: int) -> int:
+    """How many of ``n`` interactions the test split holds: round(fraction * n), halves up."""
+    return math.floor(fraction * n + 0.5)
+
+
 def _apportion(fraction: float, counts: np.ndarray, tiebreak: np.ndarray) -> np.ndarray:
     """Test places per stratum: floor of each quota, then one more for the strata with
     the largest remainders until round(fraction * total) are given.
@@ -43,7 +50,7 @@ def _apportion(fraction: float, counts: np.ndarray, tiebreak: np.ndarray) -> np.
     stays; it is deterministic all the same."""
     quota = fraction * counts
     n_test = np.floor(quota).astype(np.int64)
-    extra = int(np.floor(fraction * counts.sum() + 0.5)) - int(n_test.sum())
+    extra = test_rows(fraction, int(counts.sum())) - int(n_test.sum())
     if extra > 0:
         n_test[np.lexsort((tiebreak, -(quota - n_test)))[:extra]] += 1
     return n_test
