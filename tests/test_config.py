@@ -144,6 +144,11 @@ BAD_VALUES = [
     ("sim.camera.far=0.05", "sim.camera.far", "above sim.camera.near"),
     ("sim.camera.target=[-0.73,-0.77,0.0]", "sim.camera.target", "straight below or above"),
     ("sim.workspace.x_max=5.0", "sim.workspace.x_max", "inside the table"),
+    # a scene whose objects no image shows or no action touches (they passed -n, then learning failed on them)
+    ("sim.camera.far=0.5", "sim.camera.far", r"a range that holds the spawn area's corner \(-0.1, -0.14\), 1.09 m"),
+    ("sim.camera.position=[0.0,0.0,-0.2]", "sim.camera.position", "above the table top"),
+    ("sim.camera.target=[2.0,2.0,0.0]", "sim.camera.target", r"corner \(-0.1, -0.14\).*deg outside the image"),
+    ("sim.robot.base_x=5.0", "sim.robot.base_x", r"within the Panda's reach \(0.855 m\).*5.10 m from the base"),
     ("perception.workspace.x_max=-0.7", "perception.workspace.x_max", "above perception.workspace.x_min"),
     ("perception.workspace.z_max=0.0", "perception.workspace.z_max", "above perception.table_margin"),
     ("ae.bottleneck=43", "ae.bottleneck", "below the 43 object features"),

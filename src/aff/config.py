@@ -397,11 +397,48 @@ def _check_simulated_data(sim: schema.Sim, test_fraction: float) -> None:
         require(sim.interactions_per_shard >= len(drawn), "sim.interactions_per_shard", sim.interactions_per_shard,
                 f"at least one interaction per entry of sim.{key} ({len(drawn)}): a shard draws them in turn from "
                 f"the first, so {sim.interactions_per_shard} would never simulate {', '.join(drawn[sim.interactions_per_shard:])}")
+    _check_scene_geometry(sim)
     n = sim.n_shards * sim.interactions_per_shard
     n_test = test_rows(test_fraction, n)
     require(0 < n_test < n, "perception.test_fraction", test_fraction,
             f"a fraction that leaves rows on both sides of the split of the {n} interactions "
             f"(sim.n_shards x sim.interactions_per_shard); it makes {n - n_test} train and {n_test} test rows")
+
+
+# Franka Emika's datasheet: the Panda reaches 855 mm from its base axis; a spawn place beyond
+# that cannot be touched by any action
+PANDA_REACH_M = 0.855
+
+
+def _check_scene_geometry(sim: schema.Sim) -> None:
+    """The camera must see every spawn place (above the table top, in its image and range) and
+    the arm must reach them: else every interaction is of an object unseen or never touched."""
+    import numpy as np
+
+    from aff.sim.camera import camera_model
+
+    cam = sim.camera
+    require(cam.position[2] > 0, "sim.camera.position", cam.position,
+            "a camera above the table top (z > 0; below it, it sees the table's underside)")
+    area = sim.workspace
+    corners = np.array([[x, y, 0.0] for x in (area.x_min, area.x_max) for y in (area.y_min, area.y_max)])
+    model = camera_model(cam.model_dump())
+    rays = model.ray_directions().reshape(-1, 3)
+    T = model.transform
+    in_camera = (corners - T[:3, 3]) @ T[:3, :3]  # rows: each corner in the camera frame
+    distance = np.linalg.norm(in_camera, axis=1)
+    # a corner is in the image where some pixel's ray points within a pixel's angle of it
+    nearest = np.degrees(np.arccos(np.clip((rays @ (in_camera / distance[:, None]).T).max(axis=0), -1, 1)))
+    for corner, d, angle in zip(corners, distance, nearest):
+        place = f"the spawn area's corner ({corner[0]:g}, {corner[1]:g})"
+        require(cam.near < d < cam.far, "sim.camera.far" if d >= cam.far else "sim.camera.near",
+                cam.far if d >= cam.far else cam.near, f"a range that holds {place}, {d:.2f} m from the camera")
+        require(angle <= cam.angular_resolution_deg, "sim.camera.target", cam.target,
+                f"a view that holds {place} (sim.workspace): it lies {angle:.1f} deg outside the image")
+    reach = np.hypot(corners[:, 0] - sim.robot.base_x, corners[:, 1] - sim.robot.base_y)
+    require(reach.max() <= PANDA_REACH_M, "sim.robot.base_x", sim.robot.base_x,
+            f"a base within the Panda's reach ({PANDA_REACH_M} m) of the spawn area (sim.workspace): its "
+            f"farthest corner is {reach.max():.2f} m from the base at ({sim.robot.base_x:g}, {sim.robot.base_y:g})")
 
 
 def dataset_contract(cfg: DictConfig) -> dict:
