@@ -18,7 +18,9 @@ the CPU seconds per job (log of the ratio of the largest to the smallest size ov
 their size ratio: 1 linear, 0 constant), the jobs a full run has (the experiment's own sweep
 and structures, which the runs' overrides may restrict), and a linear fit of CPU seconds per job
 through the sizes, extrapolated to ``--at`` times the smallest size: per job (what no number
-of cores shortens) and for the stage at the full sweep.
+of cores shortens) and for the stage at the full sweep. A per-shard stage's jobs, and a stage
+whose fit falls with the data (a cost that does not grow, under the runs' noise), are
+extrapolated at their mean.
 """
 
 from __future__ import annotations
@@ -90,7 +92,8 @@ def growth_table(experiment: str, overrides: list[str], shards: list[int], at: f
         # full sweep's jobs, each growing as fitted
         per_shard = stage in ("simulate", "featurize")
         row["jobs(full)@1x"] = full_jobs(full_cfg, stage)
-        row[f"cpu/job@{at:g}x"] = float(np.mean(cpu)) if per_shard else intercept + slope * at
+        # a fit that falls with the data is the runs' noise on a cost that does not grow: its mean
+        row[f"cpu/job@{at:g}x"] = float(np.mean(cpu)) if per_shard or slope <= 0 else intercept + slope * at
         row[f"stage cpu@{at:g}x"] = row[f"cpu/job@{at:g}x"] * full_jobs(full_cfg, stage) * (at if per_shard else 1)
         rows.append(row)
     if missing:
