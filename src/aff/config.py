@@ -26,7 +26,7 @@ from pydantic import ValidationError
 from aff import schema
 from aff.data.features import feature_names
 from aff.learn.nodes import FACTORED_NODES
-from aff.perception.split import test_rows
+from aff.perception.split import n_test_rows
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
@@ -167,7 +167,11 @@ def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictCon
 
 def _unknown_key(key: str, overrides: list[str]) -> ConfigError:
     """A ConfigError for an override of ``key``, which no section of the schema has."""
-    value = next((o.split("=", 1)[1] for o in overrides if o.lstrip("+~").split("=", 1)[0].startswith(key)), None)
+    def sets(override: str) -> bool:  # the key itself, or one below it
+        named = override.lstrip("+~").split("=", 1)[0]
+        return named == key or named.startswith(f"{key}.")
+
+    value = next((o.split("=", 1)[1] for o in overrides if sets(o)), None)
     parent = _model_at(tuple(key.split(".")[:-1]), schema.Root)
     known = f"; known keys: {sorted(parent.model_fields)}" if parent is not None else ""
     return ConfigError(key, value, f"no such key{known}")
@@ -399,7 +403,7 @@ def _check_simulated_data(sim: schema.Sim, test_fraction: float) -> None:
                 f"the first, so {sim.interactions_per_shard} would never simulate {', '.join(drawn[sim.interactions_per_shard:])}")
     _check_scene_geometry(sim)
     n = sim.n_shards * sim.interactions_per_shard
-    n_test = test_rows(test_fraction, n)
+    n_test = n_test_rows(test_fraction, n)
     require(0 < n_test < n, "perception.test_fraction", test_fraction,
             f"a fraction that leaves rows on both sides of the split of the {n} interactions "
             f"(sim.n_shards x sim.interactions_per_shard); it makes {n - n_test} train and {n_test} test rows")
@@ -431,8 +435,9 @@ def _check_scene_geometry(sim: schema.Sim) -> None:
     nearest = np.degrees(np.arccos(np.clip((rays @ (in_camera / distance[:, None]).T).max(axis=0), -1, 1)))
     for corner, d, angle in zip(corners, distance, nearest):
         place = f"the spawn area's corner ({corner[0]:g}, {corner[1]:g})"
-        require(cam.near < d < cam.far, "sim.camera.far" if d >= cam.far else "sim.camera.near",
-                cam.far if d >= cam.far else cam.near, f"a range that holds {place}, {d:.2f} m from the camera")
+        end = "far" if d >= cam.far else "near"
+        require(cam.near < d < cam.far, f"sim.camera.{end}", getattr(cam, end),
+                f"a range that holds {place}, {d:.2f} m from the camera")
         require(angle <= cam.angular_resolution_deg, "sim.camera.target", cam.target,
                 f"a view that holds {place} (sim.workspace): it lies {angle:.1f} deg outside the image")
     reach = np.hypot(corners[:, 0] - sim.robot.base_x, corners[:, 1] - sim.robot.base_y)

@@ -34,7 +34,7 @@ def split_labels(interaction_id: np.ndarray, action: np.ndarray, object_type: np
     return np.where(rank < n_test[code], "test", "train").astype(object)
 
 
-def test_rows(fraction: float, n: int) -> int:
+def n_test_rows(fraction: float, n: int) -> int:
     """How many of ``n`` interactions the test split holds: round(fraction * n), halves up."""
     return math.floor(fraction * n + 0.5)
 
@@ -50,7 +50,7 @@ def _apportion(fraction: float, counts: np.ndarray, tiebreak: np.ndarray) -> np.
     stays; it is deterministic all the same."""
     quota = fraction * counts
     n_test = np.floor(quota).astype(np.int64)
-    extra = test_rows(fraction, int(counts.sum())) - int(n_test.sum())
+    extra = n_test_rows(fraction, int(counts.sum())) - int(n_test.sum())
     if extra > 0:
         n_test[np.lexsort((tiebreak, -(quota - n_test)))[:extra]] += 1
     return n_test
