@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf, open_dict
 
 import aff.config
@@ -145,10 +146,13 @@ BAD_VALUES = [
     ("sim.camera.target=[-0.73,-0.77,0.0]", "sim.camera.target", "straight below or above"),
     ("sim.workspace.x_max=5.0", "sim.workspace.x_max", "inside the table"),
     # a scene whose objects no image shows or no action touches (they passed -n, then learning failed on them)
-    ("sim.camera.far=0.5", "sim.camera.far", r"a range that holds the spawn area's corner \(-0.1, -0.14\), 1.09 m"),
+    ("sim.camera.far=0.5", "sim.camera.far", r"a range that holds the spawn area's corner \(-0.1, -0.14\), 1.083 m deep"),
+    ("sim.camera.near=1.085", "sim.camera.near", r"a near plane before the spawn area's corner \(-0.1, -0.14\), 1.083 m"),
     ("sim.camera.position=[0.0,0.0,-0.2]", "sim.camera.position", "above the table top"),
     ("sim.camera.target=[2.0,2.0,0.0]", "sim.camera.target", r"corner \(-0.1, -0.14\).*deg outside the image"),
-    ("sim.robot.base_x=5.0", "sim.robot.base_x", r"within the Panda's reach \(0.855 m\).*5.10 m from the base"),
+    ("sim.robot.base_x=5.0", "sim.robot.base_x", r"within the Panda's reach \(0.855 m.*5.102 m from the base at \(5, 0\)"),
+    ("sim.robot.base_y=0.6", "sim.robot.base_y", r"corner \(0.1, -0.14\) is 0.965 m from the base at \(-0.52, 0.6\)"),
+    ("sim.robot.base_x=0.0", "sim.robot.base_x", r"a base outside the spawn area .*\(0, 0\) is inside it"),
     ("perception.workspace.x_max=-0.7", "perception.workspace.x_max", "above perception.workspace.x_min"),
     ("perception.workspace.z_max=0.0", "perception.workspace.z_max", "above perception.table_margin"),
     ("ae.bottleneck=43", "ae.bottleneck", "below the 43 object features"),
@@ -168,6 +172,20 @@ def test_bad_values_name_key_value_and_expectation(override, key, expected):
         validate(smoke_with(override))
     assert err.value.key == key
     assert f"config key {key!r} = " in str(err.value)
+
+
+@pytest.mark.parametrize("overrides", [
+    # the equiangular camera casts its rays from its centre: it has no near plane
+    ["sim.camera.model=equiangular", "sim.camera.near=1.2"],
+    # the pinhole clips on depth along its axis: low over the spawn area, its farthest corner is
+    # 0.406 m away but 0.368 m deep
+    ["sim.camera.position=[-0.05,0.0,0.35]", "sim.camera.target=[0.0,0.0,0.0]",
+     "sim.camera.angular_resolution_deg=0.5", "sim.camera.far=0.37"],
+    ["sim.camera.position=[0.05,0.0,1.2]", "sim.camera.target=[0.0,0.0,0.0]"],  # nearly straight down
+    ["sim.camera.position=[0.9,0.3,0.6]", "sim.camera.target=[-0.2,0.0,0.05]"],  # in front, looking back
+])
+def test_cameras_that_see_every_spawn_place_pass(overrides):
+    validate(compose("smoke", overrides))
 
 
 def test_a_relative_store_from_the_environment_is_refused_as_the_key_would_be(monkeypatch):
@@ -198,6 +216,13 @@ def test_a_misspelt_key_is_named_with_the_keys_there_are(override, key, known):
     with pytest.raises(ConfigError, match=rf"'{key}' = '1': expected no such key; known keys: \[.*{known}") as err:
         compose("smoke", [override])
     assert err.value.key == key
+
+
+def test_a_dataset_key_its_file_leaves_unset_keeps_hydras_advice():
+    # the contract's file sets only some keys of the schema's dataset section: there +key=... is right
+    with pytest.raises(ConfigCompositionException, match=r"use \+dataset.trials.header=\[a,b\]"):
+        compose("smoke", ["dataset=icub_hand_posture", "dataset.trials.header=[a,b]"])
+    validate(compose("smoke", ["dataset=icub_hand_posture", "+dataset.trials.header=[a,b]"]))
 
 
 @pytest.mark.parametrize("choice, clash", [("[pca,raw]", "pca and raw both choose cluster"),

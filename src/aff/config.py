@@ -158,10 +158,12 @@ def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictCon
             return hydra_compose(config_name="config", overrides=overrides)
     except ConfigCompositionException as exc:
         # a misspelt key: Hydra's "Could not override" names it but suggests +key=..., which the
-        # schema refuses in turn; say which keys there are, as for an added key
+        # schema refuses in turn; say which keys there are, as for an added key. Not in a dataset
+        # contract, whose file sets only some of its keys: there +key=... is right
         cause = exc.__cause__
-        if isinstance(cause, (ConfigAttributeError, ConfigKeyError)) and getattr(cause, "full_key", None):
-            raise _unknown_key(cause.full_key, overrides) from None
+        key = getattr(cause, "full_key", None) if isinstance(cause, (ConfigAttributeError, ConfigKeyError)) else None
+        if key and key.split(".")[0] != "dataset":
+            raise _unknown_key(key, overrides) from None
         raise
 
 
@@ -409,14 +411,16 @@ def _check_simulated_data(sim: schema.Sim, test_fraction: float) -> None:
             f"(sim.n_shards x sim.interactions_per_shard); it makes {n - n_test} train and {n_test} test rows")
 
 
-# Franka Emika's datasheet: the Panda reaches 855 mm from its base axis; a spawn place beyond
-# that cannot be touched by any action
+# Franka Emika's datasheet: the Panda reaches 855 mm from its base axis at full stretch; a spawn
+# place beyond that no action can touch (with the hand pointing down, as the actions hold it,
+# it reaches less far)
 PANDA_REACH_M = 0.855
 
 
 def _check_scene_geometry(sim: schema.Sim) -> None:
-    """The camera must see every spawn place (above the table top, in its image and range) and
-    the arm must reach them: else every interaction is of an object unseen or never touched."""
+    """Every spawn place must be in the camera's image and range, the camera above the table
+    top, and the robot's base outside the spawn area and within the Panda's reach of it: else
+    the objects spawned there are never seen or never touched."""
     import numpy as np
 
     from aff.sim.camera import camera_model
@@ -433,17 +437,29 @@ def _check_scene_geometry(sim: schema.Sim) -> None:
     distance = np.linalg.norm(in_camera, axis=1)
     # a corner is in the image where some pixel's ray points within a pixel's angle of it
     nearest = np.degrees(np.arccos(np.clip((rays @ (in_camera / distance[:, None]).T).max(axis=0), -1, 1)))
-    for corner, d, angle in zip(corners, distance, nearest):
+    # the pinhole's depth buffer clips at the near and far planes (depth along the optical
+    # axis); the equiangular camera casts each ray from its centre out to far
+    pinhole = cam.model == "pinhole"
+    sensed = in_camera[:, 2] if pinhole else distance
+    for corner, r, angle in zip(corners, sensed, nearest):
         place = f"the spawn area's corner ({corner[0]:g}, {corner[1]:g})"
-        end = "far" if d >= cam.far else "near"
-        require(cam.near < d < cam.far, f"sim.camera.{end}", getattr(cam, end),
-                f"a range that holds {place}, {d:.2f} m from the camera")
         require(angle <= cam.angular_resolution_deg, "sim.camera.target", cam.target,
                 f"a view that holds {place} (sim.workspace): it lies {angle:.1f} deg outside the image")
-    reach = np.hypot(corners[:, 0] - sim.robot.base_x, corners[:, 1] - sim.robot.base_y)
-    require(reach.max() <= PANDA_REACH_M, "sim.robot.base_x", sim.robot.base_x,
-            f"a base within the Panda's reach ({PANDA_REACH_M} m) of the spawn area (sim.workspace): its "
-            f"farthest corner is {reach.max():.2f} m from the base at ({sim.robot.base_x:g}, {sim.robot.base_y:g})")
+        what = f"{place}, {r:.3f} m {'deep in the view' if pinhole else 'from the camera'}"
+        require(r < cam.far, "sim.camera.far", cam.far, f"a range that holds {what}")
+        if pinhole:
+            require(r > cam.near, "sim.camera.near", cam.near, f"a near plane before {what}")
+    base = np.array([sim.robot.base_x, sim.robot.base_y])
+    require(not (area.x_min <= base[0] <= area.x_max and area.y_min <= base[1] <= area.y_max),
+            "sim.robot.base_x", sim.robot.base_x, f"a base outside the spawn area (sim.workspace); "
+                                                   f"({base[0]:g}, {base[1]:g}) is inside it")
+    offsets = corners[:, :2] - base
+    farthest = offsets[np.argmax(np.hypot(*offsets.T))]
+    axis = "x" if abs(farthest[0]) >= abs(farthest[1]) else "y"
+    require(np.hypot(*farthest) <= PANDA_REACH_M, f"sim.robot.base_{axis}", getattr(sim.robot, f"base_{axis}"),
+            f"a base within the Panda's reach ({PANDA_REACH_M} m at full stretch, its datasheet's) of the spawn "
+            f"area (sim.workspace): its corner ({farthest[0] + base[0]:g}, {farthest[1] + base[1]:g}) is "
+            f"{np.hypot(*farthest):.3f} m from the base at ({base[0]:g}, {base[1]:g})")
 
 
 def dataset_contract(cfg: DictConfig) -> dict:
@@ -672,7 +688,7 @@ def _enclosing(key: str) -> list[str]:
     return [".".join(parts[:i]) for i in range(1, len(parts))]
 
 
-def stage_hash(cfg: DictConfig | dict, stage: str) -> str:
+def stage_hash(cfg: DictConfig, stage: str) -> str:
     """The rerun trigger of ``stage``: a hash of the keys it reads, less runtime and wildcard keys."""
     return config_hash(covered(cfg, STAGES[stage]["reads"], without=STAGES[stage]["wildcards"]))
 
