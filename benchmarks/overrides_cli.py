@@ -9,7 +9,8 @@ def key_values(argv: list[str], doc: str) -> list[str]:
     script's docstring) and exits; any other argument without ``=`` is refused by name, since
     a script that dropped it would run its whole analysis without what was asked."""
     if "-h" in argv or "--help" in argv:
-        raise SystemExit(print(doc.strip()))
+        print(doc.strip())
+        raise SystemExit(0)
     bare = [a for a in argv if "=" not in a]
     if bare:
         raise SystemExit(f"{' '.join(bare)}: expected key=value arguments (Hydra overrides, e.g. "
