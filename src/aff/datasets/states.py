@@ -58,22 +58,24 @@ class NodeStates:
             self.values_ = sorted(every_row[self.columns[0]].astype(str).unique())
             self.meanings = list(self.values_)
         elif method == "kmeans":
-            self.scaler_ = StandardScaler().fit(self._x(train))
+            x = self._x(train)
+            self.scaler_ = StandardScaler().fit(x)
             k = self.spec["k"]
             # counted as distinct rows: K-means on fewer would leave clusters of no train row as states
-            distinct = len(np.unique(self._x(train), axis=0))
+            distinct = len(np.unique(x, axis=0))
             if distinct < k:
                 raise ValueError(f"node {self.name!r}: its {len(train)} train rows hold {distinct} distinct values of "
                                  f"{self.columns}, too few for k = {k} K-means clusters; expected "
                                  f"dataset.nodes[{self.name}].k <= {distinct}")
-            self.model_ = kmeans(k, self.n_init, self.max_iter, self.seed).fit(self.scaler_.transform(self._x(train)))
+            self.model_ = kmeans(k, self.n_init, self.max_iter, self.seed).fit(self.scaler_.transform(x))
             counts = np.bincount(self.model_.labels_, minlength=k)
             self.meanings = [f"cluster {i} ({counts[i]} train rows)" for i in range(k)]
         elif method == "pca_bins":
-            self.scaler_ = StandardScaler().fit(self._x(train))
-            self.pca_ = PCA(n_components=self.spec["components"], random_state=self.seed).fit(
-                self.scaler_.transform(self._x(train)))
-            z = self.pca_.transform(self.scaler_.transform(self._x(train)))
+            x = self._x(train)
+            self.scaler_ = StandardScaler().fit(x)
+            scaled = self.scaler_.transform(x)
+            self.pca_ = PCA(n_components=self.spec["components"], random_state=self.seed).fit(scaled)
+            z = self.pca_.transform(scaled)
             inner = np.linspace(0, 1, self.spec["bins"] + 1)[1:-1]
             self.edges_ = [np.quantile(z[:, c], inner) for c in range(z.shape[1])]
             self.meanings = [", ".join(f"pc{c + 1} bin {b}" for c, b in enumerate(digits))
