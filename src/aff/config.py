@@ -17,7 +17,7 @@ import hashlib
 import json
 import os
 from pathlib import Path
-from typing import Annotated, Any, Iterable, Mapping, get_args, get_origin
+from typing import Annotated, Any, Callable, Iterable, Mapping, get_args, get_origin
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
@@ -222,15 +222,8 @@ def composed(experiment: str, overrides: tuple[str, ...] = ()) -> DictConfig:
 def validate(cfg: DictConfig) -> DictConfig:
     """Check ``cfg`` against the schema and the cross-key rules; raise :class:`ConfigError`
     naming the first bad key, its value and what was expected."""
-    try:
-        data = _plain(cfg)
-    except Exception as exc:  # an interpolation to a missing key, or a ??? left unset
-        raise ConfigError(getattr(exc, "full_key", "?") or "?", None, f"a value ({exc})") from None
-    try:
-        model = schema.Root.model_validate(data)
-    except ValidationError as exc:
-        raise schema_error(exc.errors()) from None
-    absent = _absent(data, model.model_dump(mode="json"))
+    model, canonical = _read_by_schema(cfg)
+    absent = _absent(_plain(cfg), canonical)
     if absent:
         raise ConfigError(absent, None, "a value: the stages read every key of the schema from the "
                                         "configuration, so a key cannot be deleted (~key); set it instead")
@@ -591,35 +584,45 @@ def to_container(cfg: DictConfig) -> dict:
 # id -> (config, its plain form) of read-only configs (``composed``): parsing the workflow
 # hashes the same few configurations once per stage and per job, and resolving one takes
 # about 30 ms. The config is held too, so that its id is never reused while cached.
-_PLAIN: dict[int, tuple[DictConfig, dict]] = {}
+_SHARED: dict[tuple[str, int], tuple[DictConfig, Any]] = {}
+
+
+def _shared(what: str, cfg: DictConfig, compute: Callable[[], Any]) -> Any:
+    """``compute()``, once per read-only ``cfg`` (kept beside it, so that its id is not reused):
+    read the result, never change it. A config that can change is computed each time."""
+    if not OmegaConf.is_readonly(cfg):
+        return compute()
+    if (what, id(cfg)) not in _SHARED:
+        _SHARED[(what, id(cfg))] = (cfg, compute())
+    return _SHARED[(what, id(cfg))][1]
 
 
 def _plain(cfg: DictConfig) -> dict:
-    """``to_container(cfg)``, shared for a read-only config: read it, never change it."""
-    if not OmegaConf.is_readonly(cfg):
-        return to_container(cfg)
-    if id(cfg) not in _PLAIN:
-        _PLAIN[id(cfg)] = (cfg, to_container(cfg))
-    return _PLAIN[id(cfg)][1]
+    """``to_container(cfg)``, shared for a read-only config."""
+    return _shared("plain", cfg, lambda: to_container(cfg))
 
 
-_CANONICAL: dict[int, tuple[DictConfig, dict]] = {}
+def _read_by_schema(cfg: DictConfig) -> tuple[schema.Root, dict]:
+    """``cfg`` validated by the schema: the model and its JSON dump, shared for a read-only config."""
+    def read() -> tuple[schema.Root, dict]:
+        try:
+            data = _plain(cfg)
+        except Exception as exc:  # an interpolation to a missing key, or a ??? left unset
+            raise ConfigError(getattr(exc, "full_key", "?") or "?", None, f"a value ({exc})") from None
+        try:
+            model = schema.Root.model_validate(data)
+        except ValidationError as exc:
+            raise schema_error(exc.errors()) from None
+        return model, model.model_dump(mode="json")
+
+    return _shared("schema", cfg, read)
 
 
 def _canonical(cfg: DictConfig) -> dict:
-    """``cfg`` as the schema reads it (``Root``'s JSON dump), shared for a read-only config like
-    :func:`_plain`. The rerun triggers and the variants hash and compare this, not the values as
-    written: ``sim.camera.far=3`` is the float default 3.0, as the apps compute with it, and a
-    dataset key set to its default is that default."""
-    if OmegaConf.is_readonly(cfg) and id(cfg) in _CANONICAL:
-        return _CANONICAL[id(cfg)][1]
-    try:
-        data = schema.Root.model_validate(_plain(cfg)).model_dump(mode="json")
-    except ValidationError as exc:
-        raise schema_error(exc.errors()) from None
-    if OmegaConf.is_readonly(cfg):
-        _CANONICAL[id(cfg)] = (cfg, data)
-    return data
+    """``cfg`` as the schema reads it (``Root``'s JSON dump). The rerun triggers and the variants
+    hash and compare this, not the values as written: ``sim.camera.far=3`` is the float default
+    3.0, as the apps compute with it, and a dataset key set to its default is that default."""
+    return _read_by_schema(cfg)[1]
 
 
 def _select(data: dict, key: str) -> Any:
