@@ -218,6 +218,13 @@ def test_a_misspelt_key_is_named_with_the_keys_there_are(override, key, known):
     assert err.value.key == key
 
 
+def test_a_section_set_as_a_whole_with_a_misspelt_key_is_named_with_its_value():
+    with pytest.raises(ConfigError, match=r"'sim.camera' = '\{hieght:1\}': expected only keys it has; it has no "
+                                          r"'hieght'; known keys: \[.*'height'") as err:
+        compose("smoke", ["sim.camera={hieght:1}"])
+    assert err.value.key == "sim.camera"
+
+
 def test_a_dataset_key_its_file_leaves_unset_keeps_hydras_advice():
     # the contract's file sets only some keys of the schema's dataset section: there +key=... is right
     with pytest.raises(ConfigCompositionException, match=r"use \+dataset.trials.header=\[a,b\]"):

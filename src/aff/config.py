@@ -169,14 +169,19 @@ def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictCon
 
 def _unknown_key(key: str, overrides: list[str]) -> ConfigError:
     """A ConfigError for an override of ``key``, which no section of the schema has."""
-    def sets(override: str) -> bool:  # the key itself, or one below it
-        named = override.lstrip("+~").split("=", 1)[0]
-        return named == key or named.startswith(f"{key}.")
+    def named(override: str) -> str:
+        return override.lstrip("+~").split("=", 1)[0]
 
-    value = next((o.split("=", 1)[1] for o in overrides if sets(o)), None)
     parent = _model_at(tuple(key.split(".")[:-1]), schema.Root)
     known = f"; known keys: {sorted(parent.model_fields)}" if parent is not None else ""
-    return ConfigError(key, value, f"no such key{known}")
+    for override in overrides:  # the key itself, or one below it
+        if named(override) == key or named(override).startswith(f"{key}."):
+            return ConfigError(key, override.partition("=")[2] or None, f"no such key{known}")
+    for override in overrides:  # a section above it, set as a whole (sim.camera={hieght:1})
+        if key.startswith(f"{named(override)}."):
+            return ConfigError(named(override), override.partition("=")[2] or None,
+                               f"only keys it has; it has no {key[len(named(override)) + 1:]!r}{known}")
+    return ConfigError(key, None, f"no such key{known}")
 
 
 def check_ablations(overrides: Iterable[str]) -> None:
