@@ -218,6 +218,25 @@ def test_a_study_variant_that_does_not_compose_is_named(tmp_path, monkeypatch):
     assert "Available options in 'ablation'" in str(err.value)
 
 
+def test_a_study_variant_that_changes_nothing_its_comparison_reads_is_refused(tmp_path, monkeypatch):
+    from aff.config import ConfigError
+    from aff.paths import ExperimentPaths
+    from aff.study import design
+
+    monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
+    (tmp_path / "bad.yaml").write_text("variants: {base: [], untracked: [tracking.enabled=false], pca: [ablation=pca]}\n"
+                                       "seeds: [0, 1]\n")
+    # the rows as the workflow makes them (study_members): each run's point at the study's point
+    rows = [(variant, seed, ExperimentPaths.of_run(variants.resolve("smoke", overrides)).point(5, 2).metrics, None)
+            for variant, seed, overrides in design.study_runs("smoke", "bad")]
+    with pytest.raises(ConfigError, match=r"= \['tracking.enabled=false'\]: expected overrides that change what its "
+                                          r"runs learn or evaluate; .* its runs are those of variant 'base' "
+                                          r"\(.*sweep/object_k~5/bottleneck~2/metrics.json, seed 0\)") as err:
+        design.check_distinct_members("bad", rows)
+    assert err.value.key == "study bad: variant untracked"
+    design.check_distinct_members("bad", [row for row in rows if row[0] != "untracked"])  # pca's runs are its own
+
+
 def _hand_run_dir(*overrides):
     """Where ``python -m aff.apps.gather_features <overrides>`` has Hydra record its config."""
     from hydra import compose as hydra_compose

@@ -3,6 +3,11 @@
 # this rule compares them side by side. Included only when a study is asked for.
 STUDY = load_study(config["study"])
 STUDY_DIR = study_dir(PLAIN.run.exp_dir, config["study"])
+try:
+    check_distinct_members(config["study"], study_members())
+except aff.config.ConfigError as exc:
+    raise WorkflowError(f"bad configuration (experiment={EXPERIMENT}, overrides={OVERRIDES}, "
+                        f"study={config['study']}): {exc}") from None
 STUDY_REPORT = {  # the comparison in the report (comparison.md holds the same table, for GitHub)
     "comparison.csv": ("study_table", f"Study {config['study']}", "Comparison table"),
     "comparison.png": ("study_figure", f"Study {config['study']}", "Comparison figure"),

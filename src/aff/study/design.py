@@ -106,5 +106,22 @@ def study_runs(experiment: str, name: str, overrides: Iterable[str] = ()) -> lis
     return runs
 
 
+def check_distinct_members(name: str, members: Iterable[tuple[str, int, Path, Path | None]]) -> None:
+    """Refuse a study two of whose variants are the same runs: ``members`` are (label, seed,
+    metrics.json, closed_loop.csv or None), the files its comparison reads. A variant that sets
+    only keys no result reads (``tracking.enabled=false``), or a default written another way,
+    is the base run; its row in the comparison would be another variant's numbers under its
+    name, as if its overrides had changed nothing."""
+    read_by: dict[tuple, str] = {}
+    for label, seed, *files in members:
+        other = read_by.setdefault((seed, *files), label)
+        if other != label:
+            variant = split_label(label)[0]
+            raise aff_config.ConfigError(
+                f"study {name}: variant {variant}", list(load_study(name).variants[variant]),
+                f"overrides that change what its runs learn or evaluate; these change nothing its comparison "
+                f"reads, so its runs are those of variant {split_label(other)[0]!r} ({files[0]}, seed {seed})")
+
+
 def study_dir(exp_dir: Path, name: str) -> Path:
     return Path(exp_dir) / "studies" / name
