@@ -103,9 +103,9 @@ def test_failed_logging_leaves_a_failed_run_and_the_old_one(store, exp):
 
 def test_uri_precedence(monkeypatch, tmp_path):
     monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
-    assert track.tracking_uri() == track.DEFAULT_URI
-    assert track.DEFAULT_URI == f"sqlite:///{track.PROJECT_ROOT / 'mlflow.db'}"
-    assert track.sqlite_path(track.DEFAULT_URI).is_absolute()
+    monkeypatch.chdir(tmp_path)  # where Snakemake runs the jobs: the project, or the --directory folder
+    assert track.tracking_uri() == f"sqlite:///{tmp_path.resolve() / 'mlflow.db'}"
+    assert track.sqlite_path(track.tracking_uri()) == tmp_path.resolve() / "mlflow.db"
     monkeypatch.setenv("MLFLOW_TRACKING_URI", "sqlite:////tmp/elsewhere.db")
     assert track.tracking_uri() == "sqlite:////tmp/elsewhere.db"
     assert track.tracking_uri("sqlite:////tmp/configured.db") == "sqlite:////tmp/configured.db"
@@ -114,7 +114,7 @@ def test_uri_precedence(monkeypatch, tmp_path):
 def test_a_test_logs_into_its_own_store(tmp_path):
     # conftest's autouse fixture: an unset tracking.uri resolves to this test's store, never the project's
     uri, artifacts = track.configured_store({"uri": None, "artifact_root": None})
-    assert uri == f"sqlite:///{tmp_path / 'mlflow.db'}" != track.DEFAULT_URI
+    assert uri == f"sqlite:///{tmp_path / 'mlflow.db'}"
     assert track.sqlite_path(uri) == tmp_path / "mlflow.db"
     assert artifacts == (tmp_path / "mlartifacts").as_uri()
 

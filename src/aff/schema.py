@@ -529,8 +529,9 @@ def absolute_store(uri: str) -> str:
 
 
 class Tracking(Section):
-    """MLflow. uri null: the SQLite store <project root>/mlflow.db; MLFLOW_TRACKING_URI overrides
-    it, and a uri given here overrides both."""
+    """MLflow. uri null: the SQLite store mlflow.db in the working directory (Snakemake's: the
+    project root, or the folder --directory names); MLFLOW_TRACKING_URI overrides it, and a uri
+    given here overrides both."""
 
     uri: Optional[Annotated[str, Field(min_length=1, pattern="://"), AfterValidator(absolute_store)]] = None
     """an absolute URI (sqlite:////abs/path/mlflow.db): a relative one would depend on the

@@ -8,10 +8,12 @@ experiment's own run; a run without the tag, logged before variants existed, cou
 deletes the runs of the base or of another variant. Run names are the point (base) or
 ``<variant>/<point>``.
 
-The store defaults to a SQLite file at a fixed absolute path in the project
-(``<project root>/mlflow.db``) so that every job logs to the same place whatever its
-working directory; ``MLFLOW_TRACKING_URI`` overrides it and ``tracking.uri`` overrides
-both. Artifacts go beside the SQLite file (``mlartifacts/``) unless told otherwise.
+The store defaults to a SQLite file in the working directory (``mlflow.db``), where the
+run's ``results/`` are: Snakemake runs every job of an invocation there, the project's root
+unless ``--directory`` names another folder, so a scratch run keeps its runs beside its
+results and never replaces the project's (runs are replaced by their key, above).
+``MLFLOW_TRACKING_URI`` overrides it and ``tracking.uri`` overrides both. Artifacts go beside
+the SQLite file (``mlartifacts/``) unless told otherwise.
 
 Creating a fresh SQLite store runs MLflow's schema migrations, and two processes doing
 that at once crash; :func:`ensure_store` therefore takes a file lock beside the database.
@@ -29,12 +31,8 @@ from urllib.parse import unquote, urlparse
 
 import pandas as pd
 
-from aff.config import CONF_DIR
 from aff.schema import absolute_store
 from aff.variants import BASE
-
-PROJECT_ROOT = CONF_DIR.parent
-DEFAULT_URI = f"sqlite:///{PROJECT_ROOT / 'mlflow.db'}"
 
 ROLE_TAG = "aff.role"
 POINT_TAG = "aff.point"
@@ -46,8 +44,9 @@ EXPERIMENT_KIND_TAG, EXPERIMENT_KIND = "mlflow.experimentKind", "custom_model_de
 
 
 def tracking_uri(configured: str | None = None) -> str:
-    """``tracking.uri`` if set, else ``MLFLOW_TRACKING_URI``, else the project's SQLite store."""
-    return configured or os.environ.get("MLFLOW_TRACKING_URI") or DEFAULT_URI
+    """``tracking.uri`` if set, else ``MLFLOW_TRACKING_URI``, else the working directory's
+    SQLite store (by its absolute path)."""
+    return configured or os.environ.get("MLFLOW_TRACKING_URI") or f"sqlite:///{Path.cwd().resolve() / 'mlflow.db'}"
 
 
 def sqlite_path(uri: str) -> Path | None:

@@ -209,7 +209,7 @@ def trigger(stage):
 
 def logged_to(cfg):
     """The store ``cfg``'s runs go to, as a rerun trigger counts it. Where tracking.uri is null,
-    MLFLOW_TRACKING_URI or the project's SQLite file says, which no key holds, and a run logged
+    MLFLOW_TRACKING_URI or the working directory's SQLite file says, which no key holds, and a run logged
     to another store is not in this one (the summary and a study's comparison read the points'
     runs back). A SQLite file inside the working directory counts by its path there, so that a
     copied or moved folder keeps its store."""

@@ -1,7 +1,7 @@
 """The MLflow UI on this project's runs: ``python -m aff.apps.track_ui``.
 
-Serves the store of ``tracking.uri`` / ``MLFLOW_TRACKING_URI`` / ``<project>/mlflow.db``
-(the same one the pipeline logs to, whatever the working directory) on
+Serves the store of ``tracking.uri`` / ``MLFLOW_TRACKING_URI`` / ``mlflow.db`` in the
+working directory (the one the pipeline logs to when it runs in the same folder) on
 ``tracking.ui_host``:``tracking.ui_port`` until interrupted, and prints the address of the
 experiment's page. Artifacts are read from where the runs put them (the experiments'
 absolute artifact locations). A tracking server (``tracking=server``) serves its own UI, and
