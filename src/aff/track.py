@@ -241,7 +241,9 @@ def _point_run(client, experiment_id: str, exp_name: str, uri: str, point: str, 
     runs = _variant_runs(client, experiment_id, "point", point, variant)
     if not runs:
         raise LookupError(f"MLflow experiment {exp_name!r} at {uri} has no run for sweep point {point!r} of "
-                          f"variant {variant!r}; evaluate the point first")
+                          f"variant {variant!r}; evaluate the point first, or, where it was evaluated with its "
+                          f"runs logged to another store (results copied or moved without their mlflow.db), "
+                          f"log them again with snakemake --forcerun track_init")
     return runs[0].info.run_id
 
 
