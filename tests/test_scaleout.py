@@ -135,10 +135,6 @@ def _runs_by_name(client, experiment_name: str, since_ms: int = 0) -> dict:
     return by_name
 
 
-def _where_logged(param: str) -> bool:
-    return param.startswith("tracking.") or param == "config_hash"
-
-
 def test_every_run_is_on_the_server(runs, server):
     from mlflow import MlflowClient
 
@@ -156,10 +152,8 @@ def test_every_run_is_on_the_server(runs, server):
         clock = {k for k in want.data.metrics if k in CLOCK}
         assert {k: v for k, v in run.data.metrics.items() if k not in clock} == \
             {k: v for k, v in want.data.metrics.items() if k not in clock}, name
-        # the params record where the run was logged (tracking.*) and hash it into config_hash
-        assert run.data.params["tracking.uri"] == server, name
-        assert {k: v for k, v in run.data.params.items() if not _where_logged(k)} == \
-            {k: v for k, v in want.data.params.items() if not _where_logged(k)}, name
+        # where a run is logged is no part of its params: the same config_hash on either store
+        assert run.data.params == want.data.params and "config_hash" in run.data.params, name
         # every artifact, read back through the server
         assert [a.path for a in client.list_artifacts(run.info.run_id)] == \
             [a.path for a in MlflowClient(sqlite).list_artifacts(want.info.run_id)], name

@@ -228,6 +228,16 @@ def test_run_params_name_the_variant_and_learning_seed(tmp_path):
     assert track.run_params(cfg, exp, "featurize")["variant"] == "base"
 
 
+def test_where_a_point_is_logged_is_not_in_its_params():
+    from aff.config import compose
+
+    local = track.stage_params(compose("smoke"), "evaluate_point")
+    server = track.stage_params(compose("smoke", ["tracking=server", "tracking.uri=http://127.0.0.1:5001"]),
+                                "evaluate_point")
+    assert local == server and not any(key.startswith("tracking") for key in local)
+    assert local["eval.thresholds"]  # what the evaluation reads is there
+
+
 # --- a study's parent run (aff.study.tracking) -------------------------------------------------
 # (label, seed) -> (variant folder, bn_object_acc) of a 2 x 2 study; the metrics.json files lie
 # where the pipeline writes them, which is where track_study reads each run's variant from

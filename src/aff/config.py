@@ -682,8 +682,10 @@ def config_hash(data: dict) -> str:
 def depends_on(stage: str) -> tuple[str, ...]:
     """Every key the results of ``stage`` depend on: its own reads and its upstream stages',
     sorted, a dotted key left out where a section holding it is there (also a section read key
-    by key, as featurize and the gather read perception)."""
-    keys = set(STAGES[stage]["reads"])
+    by key, as featurize and the gather read perception). ``tracking`` is not one of them: it
+    says where a stage logs its results, so the same point logged to two stores records the
+    same keys and ``config_hash``."""
+    keys = {key for key in STAGES[stage]["reads"] if key.split(".")[0] != "tracking"}
     for up in STAGES[stage]["upstream"]:
         keys.update(depends_on(up))
     keys.update(group for group, model in schema.GROUPS.items() if {f"{group}.{k}" for k in model.model_fields} <= keys)
