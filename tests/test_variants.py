@@ -195,6 +195,10 @@ def test_unsafe_characters_do_not_make_paths():
     ("variants: {base: [}\n", "study bad", "a YAML mapping of the study's keys"),
     ("variants: {base: [], s: [learn_seed=3]}\nseeds: [0]\n", "study bad: variant s",
      r"no learn_seed: the study runs every variant with each of its seeds \[0\]"),
+    # its jobs log where the command line says: tracking.enabled=false was silently ignored
+    ("variants: {base: [], u: [ablation=pca, tracking.enabled=false]}\n", "study bad: variant u",
+     r"no tracking keys: every variant's runs are logged where the whole study's are"),
+    ("variants: {base: [], u: [tracking=server]}\n", "study bad: variant u", r"no tracking keys"),
 ])
 def test_a_bad_study_names_its_key_and_what_was_expected(tmp_path, monkeypatch, text, key, expected):
     from aff.config import ConfigError
@@ -224,17 +228,17 @@ def test_a_study_variant_that_changes_nothing_its_comparison_reads_is_refused(tm
     from aff.study import design
 
     monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
-    (tmp_path / "bad.yaml").write_text("variants: {base: [], untracked: [tracking.enabled=false], pca: [ablation=pca]}\n"
+    (tmp_path / "bad.yaml").write_text("variants: {base: [], sigma: [perception.gaussian_sigma=1], pca: [ablation=pca]}\n"
                                        "seeds: [0, 1]\n")
     # the rows as the workflow makes them (study_members): each run's point at the study's point
     rows = [(variant, seed, ExperimentPaths.of_run(variants.resolve("smoke", overrides)).point(5, 2).metrics, None)
             for variant, seed, overrides in design.study_runs("smoke", "bad")]
-    with pytest.raises(ConfigError, match=r"= \['tracking.enabled=false'\]: expected overrides that change what its "
+    with pytest.raises(ConfigError, match=r"= \['perception.gaussian_sigma=1'\]: expected overrides that change what its "
                                           r"runs learn or evaluate; .* its runs are those of variant 'base' "
                                           r"\(.*sweep/object_k~5/bottleneck~2/metrics.json, seed 0\)") as err:
         design.check_distinct_members("bad", rows)
-    assert err.value.key == "study bad: variant untracked"
-    design.check_distinct_members("bad", [row for row in rows if row[0] != "untracked"])  # pca's runs are its own
+    assert err.value.key == "study bad: variant sigma"  # the default, 1.0, written as an integer
+    design.check_distinct_members("bad", [row for row in rows if row[0] != "sigma"])  # pca's runs are its own
 
 
 def _hand_run_dir(*overrides):

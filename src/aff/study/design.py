@@ -15,7 +15,7 @@ from pydantic import ValidationError
 from aff import config as aff_config
 from aff.paths import point_name
 from aff.schema import Study
-from aff.variants import check_workflow_overrides, override_key
+from aff.variants import check_workflow_overrides, is_tracking, override_key
 
 STUDY_DIR = aff_config.CONF_DIR / "study"
 # A study run's label in its comparison: the variant's name where the study has one point,
@@ -84,6 +84,12 @@ def load_study(name: str) -> Study:
             raise aff_config.ConfigError(f"study {name}: variant {variant}", extra,
                                          f"no learn_seed: the study runs every variant with each of its seeds "
                                          f"{study.seeds}; expected the seeds in its seeds list")
+        # every job logs where the command line's tracking keys say (the study's MLflow run links
+        # every variant's point runs), so a variant's own were silently ignored
+        if any(is_tracking(o) for o in extra):
+            raise aff_config.ConfigError(f"study {name}: variant {variant}", extra,
+                                         "no tracking keys: every variant's runs are logged where the whole study's "
+                                         "are; set them on the command line (--config overrides=[...])")
     return study
 
 
@@ -108,10 +114,10 @@ def study_runs(experiment: str, name: str, overrides: Iterable[str] = ()) -> lis
 
 def check_distinct_members(name: str, members: Iterable[tuple[str, int, Path, Path | None]]) -> None:
     """Refuse a study two of whose variants are the same runs: ``members`` are (label, seed,
-    metrics.json, closed_loop.csv or None), the files its comparison reads. A variant that sets
-    only keys no result reads (``tracking.enabled=false``), or a default written another way,
-    is the base run; its row in the comparison would be another variant's numbers under its
-    name, as if its overrides had changed nothing."""
+    metrics.json, closed_loop.csv or None), the files its comparison reads. A variant whose
+    overrides write a default another way (``perception.gaussian_sigma=1`` for 1.0) is the
+    base run; its row in the comparison would be another variant's numbers under its name, as
+    if its overrides had changed nothing."""
     read_by: dict[tuple, str] = {}
     for label, seed, *files in members:
         other = read_by.setdefault((seed, *files), label)
