@@ -197,8 +197,12 @@ def test_unsafe_characters_do_not_make_paths():
      r"no learn_seed: the study runs every variant with each of its seeds \[0\]"),
     # its jobs log where the command line says: tracking.enabled=false was silently ignored
     ("variants: {base: [], u: [ablation=pca, tracking.enabled=false]}\n", "study bad: variant u",
-     r"no tracking keys: every variant's runs are logged where the whole study's are"),
+     r"no tracking keys: every variant of a study .* logs where the whole study does"),
     ("variants: {base: [], u: [tracking=server]}\n", "study bad: variant u", r"no tracking keys"),
+    # its jobs were given the command line's folder: they wrote into results/<exp>/, not results/elsewhere/
+    ("variants: {base: [], e: [exp_name=elsewhere]}\n", "study bad: variant e",
+     r"no experiment folder keys: every variant of a study runs in the same experiment folder"),
+    ("variants: {base: [], e: [paths.results=/tmp/x]}\n", "study bad: variant e", r"no experiment folder keys"),
 ])
 def test_a_bad_study_names_its_key_and_what_was_expected(tmp_path, monkeypatch, text, key, expected):
     from aff.config import ConfigError

@@ -15,7 +15,7 @@ from pydantic import ValidationError
 from aff import config as aff_config
 from aff.paths import point_name
 from aff.schema import Study
-from aff.variants import check_workflow_overrides, is_tracking, override_key
+from aff.variants import FOLDER_KEYS, check_workflow_overrides, is_tracking, override_key
 
 STUDY_DIR = aff_config.CONF_DIR / "study"
 # A study run's label in its comparison: the variant's name where the study has one point,
@@ -84,12 +84,16 @@ def load_study(name: str) -> Study:
             raise aff_config.ConfigError(f"study {name}: variant {variant}", extra,
                                          f"no learn_seed: the study runs every variant with each of its seeds "
                                          f"{study.seeds}; expected the seeds in its seeds list")
-        # every job logs where the command line's tracking keys say (the study's MLflow run links
-        # every variant's point runs), so a variant's own were silently ignored
-        if any(is_tracking(o) for o in extra):
-            raise aff_config.ConfigError(f"study {name}: variant {variant}", extra,
-                                         "no tracking keys: every variant's runs are logged where the whole study's "
-                                         "are; set them on the command line (--config overrides=[...])")
+        # every job is given the command line's experiment folder and tracking keys (the study's
+        # MLflow run links every variant's point runs): a variant's own were silently ignored, or
+        # its jobs wrote into the experiment's folder where Snakemake awaited another
+        for kind, given in (("experiment folder keys", lambda o: override_key(o) in FOLDER_KEYS),
+                            ("tracking keys", is_tracking)):
+            if any(given(o) for o in extra):
+                raise aff_config.ConfigError(f"study {name}: variant {variant}", extra,
+                                             f"no {kind}: every variant of a study runs in the same experiment "
+                                             "folder and logs where the whole study does; set them on the command "
+                                             "line (--config overrides=[...])")
     return study
 
 
