@@ -245,6 +245,22 @@ def test_a_study_variant_that_changes_nothing_its_comparison_reads_is_refused(tm
     design.check_distinct_members("bad", [row for row in rows if row[0] != "sigma"])  # pca's runs are its own
 
 
+def test_a_command_line_override_that_makes_two_study_variants_one_is_named(tmp_path, monkeypatch):
+    from aff.config import ConfigError
+    from aff.paths import ExperimentPaths
+    from aff.study import design
+
+    monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
+    (tmp_path / "two.yaml").write_text("variants: {base: [], pca: [ablation=pca]}\n")
+    given = ["ablation=pca"]  # every variant has it: the base run becomes the pca variant's
+    rows = [(variant, seed, ExperimentPaths.of_run(variants.resolve("smoke", overrides)).point(7, 3).metrics, None)
+            for variant, seed, overrides in design.study_runs("smoke", "two", given)]
+    with pytest.raises(ConfigError, match=r"its runs are those of variant 'base' .*; every variant has the command "
+                                          r"line's overrides \['ablation=pca'\] too") as err:
+        design.check_distinct_members("two", rows, given)
+    assert err.value.key == "study two: variant pca"
+
+
 def _hand_run_dir(*overrides):
     """Where ``python -m aff.apps.gather_features <overrides>`` has Hydra record its config."""
     from hydra import compose as hydra_compose

@@ -4,7 +4,7 @@
 STUDY = load_study(config["study"])
 STUDY_DIR = study_dir(PLAIN.run.exp_dir, config["study"])
 try:
-    check_distinct_members(config["study"], study_members())
+    check_distinct_members(config["study"], study_members(), OVERRIDES)
 except aff.config.ConfigError as exc:
     raise WorkflowError(f"bad configuration (experiment={EXPERIMENT}, overrides={OVERRIDES}, "
                         f"study={config['study']}): {exc}") from None

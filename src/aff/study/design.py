@@ -116,12 +116,14 @@ def study_runs(experiment: str, name: str, overrides: Iterable[str] = ()) -> lis
     return runs
 
 
-def check_distinct_members(name: str, members: Iterable[tuple[str, int, Path, Path | None]]) -> None:
+def check_distinct_members(name: str, members: Iterable[tuple[str, int, Path, Path | None]],
+                           overrides: Sequence[str] = ()) -> None:
     """Refuse a study two of whose variants are the same runs: ``members`` are (label, seed,
     metrics.json, closed_loop.csv or None), the files its comparison reads. A variant whose
     overrides write a default another way (``perception.gaussian_sigma=1`` for 1.0) is the
     base run; its row in the comparison would be another variant's numbers under its name, as
-    if its overrides had changed nothing."""
+    if its overrides had changed nothing. ``overrides`` are the command line's, which every
+    variant has too (``overrides=[ablation=pca]`` makes the base run the pca variant's)."""
     read_by: dict[tuple, str] = {}
     for label, seed, *files in members:
         other = read_by.setdefault((seed, *files), label)
@@ -130,7 +132,8 @@ def check_distinct_members(name: str, members: Iterable[tuple[str, int, Path, Pa
             raise aff_config.ConfigError(
                 f"study {name}: variant {variant}", list(load_study(name).variants[variant]),
                 f"overrides that change what its runs learn or evaluate; these change nothing its comparison "
-                f"reads, so its runs are those of variant {split_label(other)[0]!r} ({files[0]}, seed {seed})")
+                f"reads, so its runs are those of variant {split_label(other)[0]!r} ({files[0]}, seed {seed})"
+                + (f"; every variant has the command line's overrides {list(overrides)} too" if overrides else ""))
 
 
 def study_dir(exp_dir: Path, name: str) -> Path:
