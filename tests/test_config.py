@@ -159,6 +159,9 @@ BAD_VALUES = [
     ("sim.actions=[lift]", "sim.actions", "at least two actions"),  # else learn_svm failed, after the simulation
     ("sim.interactions_per_shard=5", "sim.interactions_per_shard", "would never simulate box_large, pitcher$"),
     ("perception.test_fraction=0.001", "perception.test_fraction", r"of the 48 interactions .* 48 train and 0 test"),
+    # K-means needs a row per category: the smoke run has 48 interactions, 5 of them the test split's
+    ("cluster.effect_k=44", "cluster.effect_k", "at most the 43 train rows"),
+    ("sweep.object_k=[5,7,44]", "sweep.object_k", "at most the 43 train rows"),
     ("sweep.reference.object_k=8", "sweep.reference.object_k", r"one of sweep.object_k \[5, 7\]"),
     ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
     # the default plan.models has boosted, whose trees learn the lift from its rows

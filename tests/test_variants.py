@@ -203,6 +203,7 @@ def test_unsafe_characters_do_not_make_paths():
     ("variants: {base: [], e: [exp_name=elsewhere]}\n", "study bad: variant e",
      r"no experiment folder keys: every variant of a study runs in the same experiment folder"),
     ("variants: {base: [], e: [paths.results=/tmp/x]}\n", "study bad: variant e", r"no experiment folder keys"),
+    ("variants: {base: []}\npoints: [[1, 2]]\n", "study bad: points[0]", "object_k, its first number, of 2 or more"),
 ])
 def test_a_bad_study_names_its_key_and_what_was_expected(tmp_path, monkeypatch, text, key, expected):
     from aff.config import ConfigError
@@ -213,6 +214,24 @@ def test_a_bad_study_names_its_key_and_what_was_expected(tmp_path, monkeypatch, 
     with pytest.raises(ConfigError, match=expected) as err:
         design.load_study("bad")
     assert err.value.key == key
+
+
+@pytest.mark.parametrize("given, points, expected", [
+    # 3 shards leave the base run 65 train rows; the variant's 2 leave 43, as in the smoke run
+    (["sim.n_shards=3"], "[[44, 2]]",
+     r"= \[44, 2\]: expected at most the 43 train rows as object categories.* \(variant few, seed 0\)"),
+    ([], "[[5, 43]]", r"= \[5, 43\]: expected a bottleneck below the 43 object features \(variant base, seed 0\)"),
+])
+def test_a_study_point_its_runs_cannot_learn_is_refused(tmp_path, monkeypatch, given, points, expected):
+    # a study point is no sweep point, so the sweep's checks do not see it
+    from aff.config import ConfigError
+    from aff.study import design
+
+    monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
+    (tmp_path / "bad.yaml").write_text(f"variants: {{base: [], few: [sim.n_shards=2]}}\npoints: {points}\n")
+    with pytest.raises(ConfigError, match=expected) as err:
+        design.study_runs("smoke", "bad", given)
+    assert err.value.key == "study bad: points"
 
 
 def test_a_study_variant_that_does_not_compose_is_named(tmp_path, monkeypatch):

@@ -17,7 +17,7 @@ import hashlib
 import json
 import os
 from pathlib import Path
-from typing import Annotated, Any, Callable, Iterable, Mapping, get_args, get_origin
+from typing import Annotated, Any, Callable, Iterable, Mapping, Sequence, get_args, get_origin
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
@@ -364,8 +364,7 @@ def _check_across_keys(c: schema.Root) -> None:
             "a point not straight below or above sim.camera.position (the image's up would be undefined)")
     require(c.perception.workspace.z_max > c.perception.table_margin, "perception.workspace.z_max",
             c.perception.workspace.z_max, f"a number above perception.table_margin = {c.perception.table_margin}")
-    # the object features learning sees (aff.learn.inputs.object_view): all, or visibility (+ 3 sizes) + histograms
-    n_inputs = len(feature_names(c.perception.n_bins)) - {"all": 0, "shape": 6, "no_position": 3}[c.inputs.object_set]
+    n_inputs = _object_inputs(c)
     require(c.ae.bottleneck < n_inputs, "ae.bottleneck", c.ae.bottleneck,
             f"an integer below the {n_inputs} object features (perception.n_bins = {c.perception.n_bins}, "
             f"inputs.object_set = {c.inputs.object_set!r})")
@@ -385,10 +384,40 @@ def _check_across_keys(c: schema.Root) -> None:
             f"bottlenecks below the {n_inputs} object features")
     if c.dataset is None:
         _check_simulated_data(sim, c.perception.test_fraction)
+        n_train = _train_rows(c)
+        for key, values in (("sweep.object_k", sweep.object_k), ("cluster.effect_k", [c.cluster.effect_k])):
+            require(max(values) <= n_train, key, values if key.startswith("sweep") else values[0],
+                    f"at most the {n_train} train rows: K-means makes each category from one or more of them")
         check_structure_search(c.bn.search, FACTORED_NODES)
     else:
         check_dataset(c.dataset)
         check_structure_search(c.bn.search, dataset_roles(c.dataset.model_dump()))
+
+
+def _object_inputs(c: schema.Root) -> int:
+    """How many object features learning sees (aff.learn.inputs.object_view): all, or visibility
+    (+ 3 sizes) and the histograms."""
+    return len(feature_names(c.perception.n_bins)) - {"all": 0, "shape": 6, "no_position": 3}[c.inputs.object_set]
+
+
+def _train_rows(c: schema.Root) -> int:
+    """The simulated experiment's train rows: every interaction but the test split's."""
+    n = c.sim.n_shards * c.sim.interactions_per_shard
+    return n - n_test_rows(c.perception.test_fraction, n)
+
+
+def check_points(cfg: DictConfig, points: Iterable[Sequence[int]], key: str = "points") -> None:
+    """[object_k, bottleneck] points (a study's) that ``cfg``, validated, can learn: a bottleneck
+    below its object features and, for simulated data, no more object categories than train rows."""
+    model, _ = _read_by_schema(cfg)
+    n_inputs = _object_inputs(model)
+    for object_k, bottleneck in points:
+        require(bottleneck < n_inputs, key, [object_k, bottleneck],
+                f"a bottleneck below the {n_inputs} object features")
+        if model.dataset is None:
+            n_train = _train_rows(model)
+            require(object_k <= n_train, key, [object_k, bottleneck],
+                    f"at most the {n_train} train rows as object categories: K-means makes each from one or more")
 
 
 def _check_simulated_data(sim: schema.Sim, test_fraction: float) -> None:

@@ -700,6 +700,12 @@ class Root(Section):
     """an imported dataset's contract (conf/dataset/); null for the simulated experiments"""
 
 
+def _two_categories_or_more(point: list[int]) -> list[int]:
+    if point[0] < 2:  # as sweep.object_k: one category would tell the objects nothing
+        raise ValueError("object_k, its first number, of 2 or more")
+    return point
+
+
 class Study(Section):
     """A study, ``conf/study/<name>.yaml``: variants x learning seeds at chosen sweep points,
     compared side by side (``snakemake --config study=<name>``)."""
@@ -708,7 +714,8 @@ class Study(Section):
     """variant name -> its Hydra overrides, e.g. ``pca: [ablation=pca]``; ``[]`` is the experiment itself"""
     seeds: distinct_list(Annotated[int, Field(ge=0)]) = [0]
     """values of ``learn_seed``: each variant is learned once per seed, on the same data"""
-    points: distinct_list(Annotated[list[Annotated[int, Field(ge=1)]], Field(min_length=2, max_length=2)]) = [[7, 3]]
+    points: distinct_list(Annotated[list[Annotated[int, Field(ge=1)]], Field(min_length=2, max_length=2),
+                                    AfterValidator(_two_categories_or_more)]) = [[7, 3]]
     """[object_k, bottleneck] sweep points at which every variant x seed is learned and evaluated"""
     reference: Name = "base"
     """the variant the others are compared with"""

@@ -108,10 +108,15 @@ def study_runs(experiment: str, name: str, overrides: Iterable[str] = ()) -> lis
         for seed in study.seeds:
             run_overrides = [*overrides, *extra, f"learn_seed={seed}"]
             try:
-                aff_config.validate(aff_config.composed(experiment, tuple(run_overrides)))
+                cfg = aff_config.validate(aff_config.composed(experiment, tuple(run_overrides)))
             except Exception as exc:
                 raise aff_config.ConfigError(f"study {name}: variant {variant}", list(extra), f"overrides that "
                                              f"compose and validate ({exc})") from None
+            try:
+                aff_config.check_points(cfg, study.points)
+            except aff_config.ConfigError as exc:
+                raise aff_config.ConfigError(f"study {name}: points", exc.value,
+                                             f"{exc.expected} (variant {variant}, seed {seed})") from None
             runs.append((variant, seed, run_overrides))
     return runs
 
