@@ -251,8 +251,7 @@ def test_a_study_variant_that_changes_nothing_its_comparison_reads_is_refused(tm
     from aff.study import design
 
     monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
-    (tmp_path / "bad.yaml").write_text("variants: {base: [], sigma: [perception.gaussian_sigma=1], pca: [ablation=pca]}\n"
-                                       "seeds: [0, 1]\n")
+    (tmp_path / "bad.yaml").write_text("variants: {base: [], sigma: [perception.gaussian_sigma=1], pca: [ablation=pca]}\n")
     # the rows as the workflow makes them (study_members): each run's point at the study's point
     rows = [(variant, seed, ExperimentPaths.of_run(variants.resolve("smoke", overrides)).point(5, 2).metrics, None)
             for variant, seed, overrides in design.study_runs("smoke", "bad")]
