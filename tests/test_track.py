@@ -346,7 +346,9 @@ def test_a_study_run_needs_every_members_point_run(store, exp, tmp_path):
     runs = _study_runs(tmp_path, {("base", 0): STUDY["base", 0], ("pca", 0): STUDY["pca", 0]})
     cfg = OmegaConf.create({"exp_name": exp, "tracking": {"uri": store, "artifact_root": None}})
     comparison = Comparison("base", pd.DataFrame({"variant": ["base", "pca"], "n_seeds": [1, 1]}), (), (), "", ())
-    with pytest.raises(LookupError, match="variant 'ablation=pca'"):
+    # a point evaluated with its runs in another store (results copied without mlflow.db) is told how to mend it
+    with pytest.raises(LookupError, match=rf"at {store} has no run for sweep point .* of variant 'ablation=pca'; "
+                                          r".*log them again with snakemake --forcerun track_init"):
         track_study(cfg, "mini", runs, comparison)
     assert active_runs(store, exp, "study") == []
 
