@@ -385,8 +385,9 @@ def _check_across_keys(c: schema.Root) -> None:
     if c.dataset is None:
         _check_simulated_data(sim, c.perception.test_fraction)
         n_train = _train_rows(c)
-        for key, values in (("sweep.object_k", sweep.object_k), ("cluster.effect_k", [c.cluster.effect_k])):
-            require(max(values) <= n_train, key, values if key.startswith("sweep") else values[0],
+        for key, value, most in (("sweep.object_k", sweep.object_k, max(sweep.object_k)),
+                                 ("cluster.effect_k", c.cluster.effect_k, c.cluster.effect_k)):
+            require(most <= n_train, key, value,
                     f"at most the {n_train} train rows: K-means makes each category from one or more of them")
         check_structure_search(c.bn.search, FACTORED_NODES)
     else:
@@ -411,13 +412,12 @@ def check_points(cfg: DictConfig, points: Iterable[Sequence[int]], key: str = "p
     below its object features and, for simulated data, no more object categories than train rows."""
     model, _ = _read_by_schema(cfg)
     n_inputs = _object_inputs(model)
+    n_train = _train_rows(model) if model.dataset is None else None
     for object_k, bottleneck in points:
         require(bottleneck < n_inputs, key, [object_k, bottleneck],
                 f"a bottleneck below the {n_inputs} object features")
-        if model.dataset is None:
-            n_train = _train_rows(model)
-            require(object_k <= n_train, key, [object_k, bottleneck],
-                    f"at most the {n_train} train rows as object categories: K-means makes each from one or more")
+        require(n_train is None or object_k <= n_train, key, [object_k, bottleneck],
+                f"at most the {n_train} train rows as object categories: K-means makes each from one or more")
 
 
 def _check_simulated_data(sim: schema.Sim, test_fraction: float) -> None:
