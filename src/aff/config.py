@@ -121,6 +121,11 @@ class ConfigError(ValueError):
         super().__init__(f"config key {key!r} = {value!r}: expected {expected}")
 
 
+def override_key(override: str) -> str:
+    """The key an override sets (``+a.b=1``, ``~a.b``: ``a.b``)."""
+    return override.split("=", 1)[0].lstrip("+~")
+
+
 def require(ok: bool, key: str, value: Any, expected: str) -> None:
     if not ok:
         raise ConfigError(key, value, expected)
@@ -169,18 +174,17 @@ def compose(experiment: str = "paper", overrides: Iterable[str] = ()) -> DictCon
 
 def _unknown_key(key: str, overrides: list[str]) -> ConfigError:
     """A ConfigError for an override of ``key``, which no section of the schema has."""
-    def named(override: str) -> str:
-        return override.lstrip("+~").split("=", 1)[0]
-
     parent = _model_at(tuple(key.split(".")[:-1]), schema.Root)
     known = f"; known keys: {sorted(parent.model_fields)}" if parent is not None else ""
     for override in overrides:  # the key itself, or one below it
-        if named(override) == key or named(override).startswith(f"{key}."):
+        named = override_key(override)
+        if named == key or named.startswith(f"{key}."):
             return ConfigError(key, override.partition("=")[2] or None, f"no such key{known}")
     for override in overrides:  # a section above it, set as a whole (sim.camera={hieght:1})
-        if key.startswith(f"{named(override)}."):
-            return ConfigError(named(override), override.partition("=")[2] or None,
-                               f"only keys it has; it has no {key[len(named(override)) + 1:]!r}{known}")
+        named = override_key(override)
+        if key.startswith(f"{named}."):
+            return ConfigError(named, override.partition("=")[2] or None,
+                               f"only keys it has; it has no {key[len(named) + 1:]!r}{known}")
     return ConfigError(key, None, f"no such key{known}")
 
 

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Iterable, Mapping
 
 from aff import config as aff_config
+from aff.config import override_key
 from aff.schema import runtime_keys
 
 VARIANTS_DIR = "variants"
@@ -49,11 +50,6 @@ _WORKFLOW_KEYS = {"experiment": "--config experiment=<name>", "dataset": "--conf
 
 class VariantError(ValueError):
     """A variant folder that cannot be used as asked; names the folder and what disagrees."""
-
-
-def override_key(override: str) -> str:
-    """The key an override sets (``+a.b=1``, ``~a.b``: ``a.b``)."""
-    return override.split("=", 1)[0].lstrip("+~")
 
 
 def effective(overrides: Iterable[str]) -> list[str]:

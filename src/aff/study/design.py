@@ -13,9 +13,10 @@ import yaml
 from pydantic import ValidationError
 
 from aff import config as aff_config
+from aff.config import override_key
 from aff.paths import point_name
 from aff.schema import Study
-from aff.variants import FOLDER_KEYS, check_workflow_overrides, is_tracking, override_key
+from aff.variants import FOLDER_KEYS, check_workflow_overrides, is_tracking
 
 STUDY_DIR = aff_config.CONF_DIR / "study"
 # A study run's label in its comparison: the variant's name where the study has one point,
