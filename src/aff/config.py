@@ -387,12 +387,7 @@ def _check_across_keys(c: schema.Root) -> None:
     require(max(sweep.bottleneck) < n_inputs, "sweep.bottleneck", sweep.bottleneck,
             f"bottlenecks below the {n_inputs} object features")
     if c.dataset is None:
-        _check_simulated_data(sim, c.perception.test_fraction)
-        n_train = _train_rows(c)
-        for key, value, most in (("sweep.object_k", sweep.object_k, max(sweep.object_k)),
-                                 ("cluster.effect_k", c.cluster.effect_k, c.cluster.effect_k)):
-            require(most <= n_train, key, value,
-                    f"at most the {n_train} train rows: K-means makes each category from one or more of them")
+        _check_simulated_data(c)
         check_structure_search(c.bn.search, FACTORED_NODES)
     else:
         check_dataset(c.dataset)
@@ -405,10 +400,10 @@ def _object_inputs(c: schema.Root) -> int:
     return len(feature_names(c.perception.n_bins)) - {"all": 0, "shape": 6, "no_position": 3}[c.inputs.object_set]
 
 
-def _train_rows(c: schema.Root) -> int:
-    """The simulated experiment's train rows: every interaction but the test split's."""
+def _split_rows(c: schema.Root) -> tuple[int, int]:
+    """The simulated experiment's interactions and how many of them the test split holds."""
     n = c.sim.n_shards * c.sim.interactions_per_shard
-    return n - n_test_rows(c.perception.test_fraction, n)
+    return n, n_test_rows(c.perception.test_fraction, n)
 
 
 def check_points(cfg: DictConfig, points: Iterable[Sequence[int]], key: str = "points") -> None:
@@ -416,7 +411,10 @@ def check_points(cfg: DictConfig, points: Iterable[Sequence[int]], key: str = "p
     below its object features and, for simulated data, no more object categories than train rows."""
     model, _ = _read_by_schema(cfg)
     n_inputs = _object_inputs(model)
-    n_train = _train_rows(model) if model.dataset is None else None
+    n_train = None
+    if model.dataset is None:
+        n, n_test = _split_rows(model)
+        n_train = n - n_test
     for object_k, bottleneck in points:
         require(bottleneck < n_inputs, key, [object_k, bottleneck],
                 f"a bottleneck below the {n_inputs} object features")
@@ -424,10 +422,12 @@ def check_points(cfg: DictConfig, points: Iterable[Sequence[int]], key: str = "p
                 f"at most the {n_train} train rows as object categories: K-means makes each from one or more")
 
 
-def _check_simulated_data(sim: schema.Sim, test_fraction: float) -> None:
+def _check_simulated_data(c: schema.Root) -> None:
     """What the simulated data must hold for learning to start: two actions or more (the network
     and the SVM baselines predict the action), every object type and action in every shard
-    (each shard draws them in turn, from the first), and rows on both sides of the split."""
+    (each shard draws them in turn, from the first), rows on both sides of the split, and no
+    more object or effect categories than train rows."""
+    sim = c.sim
     require(len(sim.actions) >= 2, "sim.actions", sim.actions,
             "at least two actions: the network and the SVM baselines predict the action from the object and the effect")
     for key, drawn in (("objects", sim.objects), ("actions", sim.actions)):
@@ -435,11 +435,14 @@ def _check_simulated_data(sim: schema.Sim, test_fraction: float) -> None:
                 f"at least one interaction per entry of sim.{key} ({len(drawn)}): a shard draws them in turn from "
                 f"the first, so {sim.interactions_per_shard} would never simulate {', '.join(drawn[sim.interactions_per_shard:])}")
     _check_scene_geometry(sim)
-    n = sim.n_shards * sim.interactions_per_shard
-    n_test = n_test_rows(test_fraction, n)
-    require(0 < n_test < n, "perception.test_fraction", test_fraction,
+    n, n_test = _split_rows(c)
+    require(0 < n_test < n, "perception.test_fraction", c.perception.test_fraction,
             f"a fraction that leaves rows on both sides of the split of the {n} interactions "
             f"(sim.n_shards x sim.interactions_per_shard); it makes {n - n_test} train and {n_test} test rows")
+    for key, value, most in (("sweep.object_k", c.sweep.object_k, max(c.sweep.object_k)),
+                             ("cluster.effect_k", c.cluster.effect_k, c.cluster.effect_k)):
+        require(most <= n - n_test, key, value,
+                f"at most the {n - n_test} train rows: K-means makes each category from one or more of them")
 
 
 # Franka Emika's datasheet: the Panda reaches 855 mm from its base axis at full stretch; a spawn
