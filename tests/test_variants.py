@@ -66,6 +66,29 @@ def test_the_same_overrides_in_another_order_make_the_same_run():
     assert variants.resolve("smoke", given) == variants.resolve("smoke", given[::-1])
 
 
+@pytest.mark.parametrize("spellings, written", [
+    (["plan.threshold=0.2", "plan.threshold=0.20", "plan.threshold=2e-1"], "plan.threshold=0.2"),
+    (["sim.camera.far=4", "sim.camera.far=4.0"], "sim.camera.far=4"),  # the schema reads either as 4.0
+    (["sim.actions=[push_left,lift]", "sim.actions=[ push_left, lift ]"], "sim.actions=[push_left,lift]"),
+    (["+bn.nodes.extra=1.50", "+bn.nodes.extra=1.5"], "+bn.nodes.extra=1.5"),
+    (["perception.flag=True", "perception.flag=true"], "perception.flag=true"),
+])
+def test_a_value_written_another_way_makes_the_same_variant(spellings, written):
+    """Before, each spelling had its own folder, and the same jobs ran again in it."""
+    assert {tuple(variants.effective([s])) for s in spellings} == {(written,)}
+
+
+@pytest.mark.parametrize("override", ["exp_name='1'", "a.b='x,y'", "a.b=1,2", "~a.b",
+                                      "sim.camera={far:4.0}", "a.b=nan"])
+def test_a_value_that_would_read_otherwise_written_back_is_kept_as_typed(override):
+    # '1' written back as 1 would be a number, x,y a sweep; nan is not equal to itself
+    assert variants.effective([override]) == [override]
+
+
+def test_both_spellings_of_a_value_share_the_variants_folders():
+    assert variants.resolve("smoke", ["plan.threshold=0.20"]) == variants.resolve("smoke", ["plan.threshold=0.2"])
+
+
 def test_each_seed_of_a_study_is_its_own_run_whatever_learn_seed_the_command_line_gives():
     from aff.study import design
 
@@ -217,9 +240,9 @@ def test_a_bad_study_names_its_key_and_what_was_expected(tmp_path, monkeypatch, 
 
 
 @pytest.mark.parametrize("given, points, expected", [
-    # 3 shards leave the base run 65 train rows; the variant's 2 leave 43, as in the smoke run
-    (["sim.n_shards=3"], "[[44, 2]]",
-     r"= \[44, 2\]: expected at most the 43 train rows as object categories.* \(variant few, seed 0\)"),
+    # the smoke run's 2 shards leave the base run 43 train rows; the variant's 1 leaves 22
+    ([], "[[23, 2]]",
+     r"= \[23, 2\]: expected at most the 22 train rows as object categories.* \(variant few, seed 0\)"),
     ([], "[[5, 43]]", r"= \[5, 43\]: expected a bottleneck below the 43 object features \(variant base, seed 0\)"),
 ])
 def test_a_study_point_its_runs_cannot_learn_is_refused(tmp_path, monkeypatch, given, points, expected):
@@ -228,7 +251,7 @@ def test_a_study_point_its_runs_cannot_learn_is_refused(tmp_path, monkeypatch, g
     from aff.study import design
 
     monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
-    (tmp_path / "bad.yaml").write_text(f"variants: {{base: [], few: [sim.n_shards=2]}}\npoints: {points}\n")
+    (tmp_path / "bad.yaml").write_text(f"variants: {{base: [], few: [sim.n_shards=1]}}\npoints: {points}\n")
     with pytest.raises(ConfigError, match=expected) as err:
         design.study_runs("smoke", "bad", given)
     assert err.value.key == "study bad: points"
@@ -245,38 +268,66 @@ def test_a_study_variant_that_does_not_compose_is_named(tmp_path, monkeypatch):
     assert "Available options in 'ablation'" in str(err.value)
 
 
-def test_a_study_variant_that_changes_nothing_its_comparison_reads_is_refused(tmp_path, monkeypatch):
+@pytest.mark.parametrize("study, refused, same_as", [
+    # the default, 1.0, written as an integer: the base run
+    ("{base: [], sigma: [perception.gaussian_sigma=1], pca: [ablation=pca]}", "sigma", "base"),
+    # what the pca ablation sets, in its own key: before, two folders of the same runs
+    ("{base: [], pca: [ablation=pca], space: [cluster.space=pca]}", "space", "pca"),
+])
+def test_a_study_variant_that_changes_nothing_its_comparison_reads_is_refused(tmp_path, monkeypatch, study, refused,
+                                                                              same_as):
     from aff.config import ConfigError
-    from aff.paths import ExperimentPaths
     from aff.study import design
 
     monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
-    (tmp_path / "bad.yaml").write_text("variants: {base: [], sigma: [perception.gaussian_sigma=1], pca: [ablation=pca]}\n")
-    # the rows as the workflow makes them (study_members): each run's point at the study's point
-    rows = [(variant, seed, ExperimentPaths.of_run(variants.resolve("smoke", overrides)).point(5, 2).metrics, None)
-            for variant, seed, overrides in design.study_runs("smoke", "bad")]
-    with pytest.raises(ConfigError, match=r"= \['perception.gaussian_sigma=1'\]: expected overrides that change what its "
-                                          r"runs learn or evaluate; .* its runs are those of variant 'base' "
-                                          r"\(.*sweep/object_k~5/bottleneck~2/metrics.json, seed 0\)") as err:
-        design.check_distinct_members("bad", rows)
-    assert err.value.key == "study bad: variant sigma"  # the default, 1.0, written as an integer
-    design.check_distinct_members("bad", [row for row in rows if row[0] != "sigma"])  # pca's runs are its own
+    (tmp_path / "bad.yaml").write_text(f"variants: {study}\n")
+    with pytest.raises(ConfigError, match=rf"expected overrides that change what its runs learn or evaluate; .* its "
+                                          rf"runs are those of variant '{same_as}' \(seed 0\)$") as err:
+        design.study_runs("smoke", "bad")
+    assert err.value.key == f"study bad: variant {refused}"
+
+
+def test_a_study_variant_that_pins_every_seed_learn_seed_feeds_is_refused(tmp_path, monkeypatch):
+    """Before, its two seeds read one run, and the comparison showed a spread of 0 over n = 2."""
+    from aff.config import ConfigError
+    from aff.study import design
+
+    monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
+    (tmp_path / "bad.yaml").write_text("variants: {base: [], fixed: [cluster.seed=5, ae.seed=5, svm.seed=5]}\n"
+                                       "seeds: [0, 1]\n")
+    with pytest.raises(ConfigError, match=r"overrides that leave its seeds apart; with these, its seeds 0 and 1 are "
+                                          r"one run") as err:
+        design.study_runs("smoke", "bad")
+    assert err.value.key == "study bad: variant fixed"
+    (tmp_path / "bad.yaml").write_text("variants: {base: [], fixed: [cluster.seed=5]}\nseeds: [0, 1]\n")
+    assert len(design.study_runs("smoke", "bad")) == 4  # ae.seed and svm.seed still follow the seeds
 
 
 def test_a_command_line_override_that_makes_two_study_variants_one_is_named(tmp_path, monkeypatch):
     from aff.config import ConfigError
-    from aff.paths import ExperimentPaths
     from aff.study import design
 
     monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
     (tmp_path / "two.yaml").write_text("variants: {base: [], pca: [ablation=pca]}\n")
-    given = ["ablation=pca"]  # every variant has it: the base run becomes the pca variant's
-    rows = [(variant, seed, ExperimentPaths.of_run(variants.resolve("smoke", overrides)).point(7, 3).metrics, None)
-            for variant, seed, overrides in design.study_runs("smoke", "two", given)]
+    given = ["cluster.space=pca"]  # every variant has it: the base run becomes the pca variant's
     with pytest.raises(ConfigError, match=r"its runs are those of variant 'base' .*; every variant has the command "
-                                          r"line's overrides \['ablation=pca'\] too") as err:
-        design.check_distinct_members("two", rows, given)
+                                          r"line's overrides \['cluster.space=pca'\] too") as err:
+        design.study_runs("smoke", "two", given)
     assert err.value.key == "study two: variant pca"
+
+
+def test_a_study_variant_that_sets_a_key_of_the_command_lines_is_refused(tmp_path, monkeypatch):
+    """Before, overrides=[ablation=pca] was silently lost in the no_shape variant: the last value wins."""
+    from aff.config import ConfigError
+    from aff.study import design
+
+    monkeypatch.setattr(design, "STUDY_DIR", tmp_path)
+    (tmp_path / "two.yaml").write_text("variants: {base: [], no_shape: [ablation=no_shape]}\n")
+    with pytest.raises(ConfigError, match=r"no key that the command line's overrides \['ablation=pca'\] set too: "
+                                          r"the variant's \['ablation=no_shape'\] would replace them") as err:
+        design.study_runs("smoke", "two", ["ablation=pca"])
+    assert err.value.key == "study two: variant no_shape"
+    assert len(design.study_runs("smoke", "two", ["cluster.space=pca"])) == 2  # other keys combine
 
 
 def _hand_run_dir(*overrides):
@@ -304,3 +355,15 @@ def test_the_hydra_folder_leaves_out_exactly_the_keys_that_pick_the_experiment_f
 
     hydra = yaml.safe_load((CONF_DIR / "config.yaml").read_text())["hydra"]
     assert set(hydra["job"]["config"]["override_dirname"]["exclude_keys"]) == {"experiment", *variants.FOLDER_KEYS}
+
+
+def test_a_study_with_command_line_overrides_compares_in_their_own_folder():
+    """Before, every set of overrides wrote results/<exp>/studies/<study>/, each replacing the last."""
+    from aff.study.design import study_dir
+
+    exp = Path("results/smoke")
+    assert study_dir(exp, "smoke") == study_dir(exp, "smoke", ["learn_seed=5"]) == exp / "studies" / "smoke"
+    given = ["eval.curve_points=11", "eval.calibration_bins=5"]
+    assert study_dir(exp, "smoke", given) == study_dir(exp, "smoke", given[::-1]) == \
+        exp / "variants" / "eval.calibration_bins=5,eval.curve_points=11" / "studies" / "smoke"
+    assert study_dir(exp, "smoke", ["tracking=server"]) == exp / "studies" / "smoke"  # where runs log names nothing

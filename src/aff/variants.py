@@ -25,10 +25,11 @@ whose record disagrees with its name is refused before anything is written into 
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Mapping
+from typing import Any, Iterable, Mapping
 
 from aff import config as aff_config
 from aff.config import override_key
@@ -53,11 +54,79 @@ class VariantError(ValueError):
 
 
 def effective(overrides: Iterable[str]) -> list[str]:
-    """The overrides as Hydra applies them, in one order: where a key is given twice the last
-    one wins, as in Hydra; then sorted, since the order of distinct keys changes nothing and the
-    same overrides typed in another order must make the same jobs and rerun triggers."""
-    last = {override_key(o): o for o in overrides}
+    """The overrides as Hydra applies them, in one order and one spelling: where a key is given
+    twice the last one wins, as in Hydra; each value is written one way (:func:`canonical`); then
+    sorted, since the order of distinct keys changes nothing. The same overrides typed in another
+    order or spelling must make the same jobs, folders and rerun triggers."""
+    last = {override_key(o): canonical(o) for o in overrides}
     return sorted(last.values())
+
+
+# Hydra's override prefixes (change, +add, ++force-add) by the type its parser gives them
+_PREFIX = {"CHANGE": "", "ADD": "+", "FORCE_ADD": "++"}
+
+
+def canonical(override: str) -> str:
+    """``override`` with its value written one way, so that ``plan.threshold=0.20`` and ``=2e-1``
+    are ``plan.threshold=0.2``, ``sim.camera.far=4.0`` is ``=4`` (the schema makes either the
+    number 4.0) and ``[ a, b ]`` is ``[a,b]``. The value is Hydra's parse of the text; where the
+    text written back would not parse to the same value (a string that reads as a number, a
+    sweep, a package, a deletion, text Hydra cannot parse), the override is kept as typed."""
+    from hydra.errors import HydraException
+
+    try:
+        parsed = _parser().parse_override(override)
+    except HydraException:
+        return override  # the composition names what is wrong with it
+    prefix = _PREFIX.get(parsed.type.name)
+    if prefix is None or parsed.package is not None or parsed.is_sweep_override():
+        return override
+    text = _written(parsed.value())
+    if text is None:
+        return override
+    written = f"{prefix}{parsed.key_or_group}={text}"
+    try:
+        reparsed = _parser().parse_override(written)
+    except HydraException:
+        return override
+    return written if not reparsed.is_sweep_override() and _same(reparsed.value(), parsed.value()) else override
+
+
+@functools.lru_cache(maxsize=1)
+def _parser():
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    return OverridesParser.create()
+
+
+def _written(value: Any) -> str | None:
+    """A parsed override value as Hydra's override grammar writes it; None for a dict (kept as typed)."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return str(int(value))  # a whole number: 4 for 4.0, as an int key or a float key reads it alike
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return value
+    if isinstance(value, list):
+        items = [_written(v) for v in value]
+        return None if None in items else f"[{','.join(items)}]"
+    return None
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Equal values of the same kind: a number is not a bool or a string, 4 is 4.0."""
+    def kind(v: Any) -> str:
+        return "bool" if isinstance(v, bool) else "number" if isinstance(v, (int, float)) else type(v).__name__
+
+    if kind(a) != kind(b):
+        return False
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b
 
 
 def _wildcard_keys() -> set[str]:

@@ -20,7 +20,7 @@ import aff.code
 import aff.config
 import aff.preflight
 from aff import paths, schema, variants
-from aff.study.design import check_distinct_members, load_study, member_points, study_dir, study_runs
+from aff.study.design import load_study, member_points, study_dir, study_runs
 
 EXPERIMENT = config["experiment"]
 # `--config dataset=<name>` is the Hydra override dataset=<name>: it picks the results folder

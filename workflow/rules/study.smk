@@ -2,12 +2,7 @@
 # (RUNS in common.smk), learned and evaluated at the study's points in its own folders;
 # this rule compares them side by side. Included only when a study is asked for.
 STUDY = load_study(config["study"])
-STUDY_DIR = study_dir(PLAIN.run.exp_dir, config["study"])
-try:
-    check_distinct_members(config["study"], study_members(), OVERRIDES)
-except aff.config.ConfigError as exc:
-    raise WorkflowError(f"bad configuration (experiment={EXPERIMENT}, overrides={OVERRIDES}, "
-                        f"study={config['study']}): {exc}") from None
+STUDY_DIR = study_dir(PLAIN.run.exp_dir, config["study"], OVERRIDES)
 STUDY_REPORT = {  # the comparison in the report (comparison.md holds the same table, for GitHub)
     "comparison.csv": ("study_table", f"Study {config['study']}", "Comparison table"),
     "comparison.png": ("study_figure", f"Study {config['study']}", "Comparison figure"),
@@ -26,7 +21,8 @@ rule compare_study:
         members=lambda wildcards: " ".join(shlex.quote(f"{v}:{s}:{m}" + (f":{c}" if c else ""))
                                            for v, s, m, c in study_members()),
         reference=STUDY.reference,
-        overrides=shlex.join([f"experiment={EXPERIMENT}", *config["overrides"]]),
+        # in one order and spelling (aff.variants.effective): the same overrides rerun nothing
+        overrides=shlex.join([f"experiment={EXPERIMENT}", *variants.effective(config["overrides"])]),
         # its code's hash (aff.code): Snakemake's own code trigger sees only the command
         code=aff.code.code_hash("compare_study"),
     log:

@@ -16,7 +16,7 @@ from aff import config as aff_config
 from aff.config import override_key
 from aff.paths import point_name
 from aff.schema import Study
-from aff.variants import FOLDER_KEYS, check_workflow_overrides, is_tracking
+from aff.variants import FOLDER_KEYS, VARIANTS_DIR, check_workflow_overrides, folder_name, is_tracking, split_overrides
 
 STUDY_DIR = aff_config.CONF_DIR / "study"
 # A study run's label in its comparison: the variant's name where the study has one point,
@@ -101,11 +101,22 @@ def load_study(name: str) -> Study:
 def study_runs(experiment: str, name: str, overrides: Iterable[str] = ()) -> list[tuple[str, int, list[str]]]:
     """(variant, seed, Hydra overrides) of every run of study ``name`` on ``experiment``.
 
-    A variant whose overrides do not compose (an unknown ablation, a bad key) is refused
-    here, naming the variant."""
+    A variant whose overrides do not compose (an unknown ablation, a bad key), set a key the
+    command line's ``overrides`` set too, or make runs another variant or seed makes
+    (:func:`_check_distinct`) is refused here, naming the variant."""
     study = load_study(name)
-    runs = []
+    given = {override_key(o) for o in overrides}
+    runs, made_by = [], {}
     for variant, extra in study.variants.items():
+        # every variant is given the command line's overrides first, so a key in both takes the
+        # variant's value alone: overrides=[ablation=pca] would be lost in the no_shape variant
+        clash = [o for o in extra if override_key(o) in given]
+        if clash:
+            raise aff_config.ConfigError(f"study {name}: variant {variant}", list(extra),
+                                         f"no key that the command line's overrides {list(overrides)} set too: the "
+                                         f"variant's {clash} would replace them, as the last value of a key does in "
+                                         "Hydra; expected such a key in the study's variants (ablation=[pca,no_shape] "
+                                         "combines two ablations)")
         for seed in study.seeds:
             run_overrides = [*overrides, *extra, f"learn_seed={seed}"]
             try:
@@ -118,29 +129,44 @@ def study_runs(experiment: str, name: str, overrides: Iterable[str] = ()) -> lis
             except aff_config.ConfigError as exc:
                 raise aff_config.ConfigError(f"study {name}: points", exc.value,
                                              f"{exc.expected} (variant {variant}, seed {seed})") from None
+            _check_distinct(name, study, variant, seed, cfg, made_by, overrides)
             runs.append((variant, seed, run_overrides))
     return runs
 
 
-def check_distinct_members(name: str, members: Iterable[tuple[str, int, Path, Path | None]],
-                           overrides: Sequence[str] = ()) -> None:
-    """Refuse a study two of whose variants are the same runs: ``members`` are (label, seed,
-    metrics.json, closed_loop.csv or None), the files its comparison reads. A variant whose
-    overrides write a default another way (``perception.gaussian_sigma=1`` for 1.0) is the
-    base run; its row in the comparison would be another variant's numbers under its name, as
-    if its overrides had changed nothing. ``overrides`` are the command line's, which every
-    variant has too (``overrides=[ablation=pca]`` makes the base run the pca variant's)."""
-    read_by: dict[tuple, str] = {}
-    for label, seed, *files in members:
-        other = read_by.setdefault((seed, *files), label)
-        if other != label:
-            variant = split_label(label)[0]
-            raise aff_config.ConfigError(
-                f"study {name}: variant {variant}", list(load_study(name).variants[variant]),
-                f"overrides that change what its runs learn or evaluate; these change nothing its comparison "
-                f"reads, so its runs are those of variant {split_label(other)[0]!r} ({files[0]}, seed {seed})"
-                + (f"; every variant has the command line's overrides {list(overrides)} too" if overrides else ""))
+def _check_distinct(name: str, study: Study, variant: str, seed: int, cfg, made_by: dict,
+                    overrides: Sequence[str]) -> None:
+    """Refuse a run whose configuration, as far as what its comparison reads depends on it
+    (``aff.config.provenance``'s hash for evaluate_point, and for plan when the study plans), is that of
+    a run already in ``made_by``: its row would be another's numbers under its name, as if its
+    overrides had changed nothing. Such a variant writes a default another way
+    (``perception.gaussian_sigma=1`` for 1.0), says what another says in other keys
+    (``cluster.space=pca`` beside ``ablation=pca``), or meets an override of the command line's,
+    which every variant has too; a variant that pins every seed ``learn_seed`` feeds
+    (``cluster.seed``, ``ae.seed``, ``svm.seed``) makes one run of all its seeds."""
+    identity = tuple(aff_config.provenance(cfg, stage)["config_hash"]
+                     for stage in ("evaluate_point", *(("plan",) if study.plan else ())))
+    other_variant, other_seed = made_by.setdefault(identity, (variant, seed))
+    if (other_variant, other_seed) == (variant, seed):
+        return
+    extra = list(study.variants[variant])
+    if other_variant == variant:
+        raise aff_config.ConfigError(f"study {name}: variant {variant}", extra,
+                                     f"overrides that leave its seeds apart; with these, its seeds {other_seed} and "
+                                     f"{seed} are one run (the seed reaches learning as learn_seed, through keys such "
+                                     "as cluster.seed, ae.seed and svm.seed)")
+    raise aff_config.ConfigError(
+        f"study {name}: variant {variant}", extra,
+        f"overrides that change what its runs learn or evaluate; these change nothing its comparison reads, so its "
+        f"runs are those of variant {other_variant!r} (seed {seed})"
+        + (f"; every variant has the command line's overrides {list(overrides)} too" if overrides else ""))
 
 
-def study_dir(exp_dir: Path, name: str) -> Path:
-    return Path(exp_dir) / "studies" / name
+def study_dir(exp_dir: Path, name: str, overrides: Iterable[str] = ()) -> Path:
+    """Where study ``name`` writes its comparison: ``<exp>/studies/<name>``, or with command-line
+    ``overrides`` below their variant folder, ``<exp>/variants/<overrides>/studies/<name>``, so
+    that a study run with other overrides never overwrites it. A command line's ``learn_seed``
+    names nothing: the study's seeds replace it."""
+    variant = [o for o in split_overrides(overrides)[0] if override_key(o) != "learn_seed"]
+    root = Path(exp_dir) / VARIANTS_DIR / folder_name(variant) if variant else Path(exp_dir)
+    return root / "studies" / name
