@@ -24,8 +24,8 @@ from overrides_cli import key_values
 
 from aff.config import compose, validate
 from aff.data.atomic import write_text
-from aff.data.shards import ACTIONS
 from aff.paths import ExperimentPaths
+from aff.plan.actions import repertoire
 from aff.plan.closed_loop import PLANNERS, PlanningWorld, SharedScene, episode_row, policy_name, run_episode
 from aff.plan.goals import make_goals
 from aff.plan.learned import load_plan_point
@@ -53,7 +53,7 @@ def main(argv: list[str]) -> None:
             policies[policy_name(kind, name)] = PlanningPolicy(getattr(m, f"{kind}_model"), m.network_model,
                                                                planner(name, plan.threshold, plan.discount))
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, m.layout, plan.visible_min)
-    rows, t0 = [], time.perf_counter()
+    actions, rows, t0 = repertoire(cfg.sim.actions), [], time.perf_counter()
     with PlanningWorld(cfg) as world:
         for spec in episode_scenes(scenes_seed, len(goals), plan.episodes, cfg.sim.objects):
             goal = goals[spec.goal_index]
@@ -61,15 +61,15 @@ def main(argv: list[str]) -> None:
                 start_pose = scene.object_pose()
                 for policy, planning in policies.items():
                     scene.rewind()
-                    result = run_episode(scene, scene.perceive, goal, policy, plan.depth, plan.replan, ACTIONS,
+                    result = run_episode(scene, scene.perceive, goal, policy, plan.depth, plan.replan, actions,
                                          planning)
                     rows.append(episode_row(goal, spec, policy, result, start_pose))
                 scene.rewind()
-                result = run_episode(scene, scene.perceive, goal, "fixed", plan.depth, False, ACTIONS,
-                                     fixed=lambda origin: fixed_action(goal, origin, cfg.sim.table))
+                result = run_episode(scene, scene.perceive, goal, "fixed", plan.depth, False, actions,
+                                     fixed=lambda origin: fixed_action(goal, origin, cfg.sim.table, actions))
                 rows.append(episode_row(goal, spec, "fixed", result, start_pose))
             if with_oracle:
-                result, _ = oracle_search(world.scene, *world.start(spec), goal, ACTIONS, plan.depth)
+                result, _ = oracle_search(world.scene, *world.start(spec), goal, actions, plan.depth)
                 rows.append(episode_row(goal, spec, "oracle", result, start_pose))
     table = pd.DataFrame(rows)
     table = table[table["outcome"] != "unseen"]

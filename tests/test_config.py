@@ -166,6 +166,9 @@ BAD_VALUES = [
     ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
     # the default plan.models has boosted, whose trees learn the lift from its rows
     ("sim.actions=[push_left,push_right]", "plan.boosted_actions", r"actions the simulator performs \(sim.actions"),
+    # the fixed policy of "farther" is push_forward, and the robot acts only as sim.actions say
+    ("sim.actions=[push_left,push_right,lift]", "plan.goals", r"goals whose action the robot has .*: farther needs "
+                                                              "push_forward$"),
 ]
 
 

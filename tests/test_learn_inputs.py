@@ -14,6 +14,7 @@ import aff.config
 import synthetic_features as synth
 from aff.config import ConfigError, compose
 from aff.data.features import columns, feature_names
+from aff.data.shards import ACTIONS
 from aff.learn.inputs import effect_view, object_state_view, object_view, read_inputs, vanished
 from aff.learn.svm import BaselineSVM, baseline_xy
 from aff.paths import ExperimentPaths
@@ -194,7 +195,7 @@ def test_effect_categories_and_planning_read_the_views(ablated):
     states = df[columns("init")].to_numpy()
     learned = pd.read_parquet(exp.point(4, 3).categories)["object_category"].to_numpy()
     assert (object_categorizer(exp, 4, 3, "pca", "shape")(states) == learned).all()
-    models = load_point(exp, 4, 3, "pca", cfg.inputs).one_step()
+    models = load_point(exp, 4, 3, "pca", cfg.inputs, ACTIONS).one_step()
     assert (models.network_model.base.categorize(states) == learned).all()  # the paper's model, memoized
     gone_category = effects[gone][0]
     proba, children = models.svm_model.branches(states[:3])
@@ -202,7 +203,7 @@ def test_effect_categories_and_planning_read_the_views(ablated):
     # the vanished category's prototype zeroes nothing but the visibility: 1 - 1 = 0 from a visible start
     np.testing.assert_array_equal(children[:, :, gone_category, 1:], np.broadcast_to(states[:3, None, 1:], (3, 4, states.shape[1] - 1)))
     with pytest.raises(ConfigError, match="inputs.object_set"):
-        load_point(exp, 4, 3, "pca", OmegaConf.merge(cfg.inputs, {"object_set": "all"}))
+        load_point(exp, 4, 3, "pca", OmegaConf.merge(cfg.inputs, {"object_set": "all"}), ACTIONS)
 
 
 
@@ -213,7 +214,48 @@ def test_more_neighbours_than_an_action_has_train_rows_name_the_key(ablated):
     plan = OmegaConf.merge(cfg.plan, {"neighbours": 10**6})
     with pytest.raises(ConfigError, match=r"config key 'plan.neighbours' = 1000000: expected at most \d+, the train "
                                           r"interactions of the action with the fewest"):
-        load_point(exp, 4, 3, "pca", cfg.inputs).one_step("local", plan)
+        load_point(exp, 4, 3, "pca", cfg.inputs, ACTIONS).one_step("local", plan)
+
+
+@pytest.fixture(scope="module")
+def without_push_forward(tmp_path_factory):
+    """A point learned on data of a robot that cannot push forward (sim.actions without it)."""
+    from aff.learn.stages import learn_effects, learn_point, learn_svms
+
+    cfg = compose("smoke", [f"paths.results={tmp_path_factory.mktemp('actions')}", "cluster.space=pca",
+                            "cluster.object_k=4", "cluster.n_init=2", "svm.max_train_rows=100"])
+    exp = ExperimentPaths.from_config(cfg)
+    exp.features.parent.mkdir(parents=True)
+    features = synth.synthetic_features(400, seed=3)
+    features[features["action"] != "push_forward"].reset_index(drop=True).to_parquet(exp.features)
+    learn_effects(exp.features, exp.effects_dir, cfg.cluster, inputs=cfg.inputs)
+    learn_svms(exp.features, exp.effects_dir, exp.svm_dir, cfg.svm, inputs=cfg.inputs)
+    learn_point(exp.features, exp.effects_dir, None, exp.point(4, 3).dir, inputs=cfg.inputs, cluster=cfg.cluster,
+                bottleneck=3, bn=cfg.bn, svm=cfg.svm, record="")
+    return cfg, exp
+
+
+def test_the_planners_models_act_only_as_the_robot_can(without_push_forward):
+    """Before, they planned with all four actions: push_forward, never performed, had the network's
+    prior, and the neighbours' models failed on its zero train rows."""
+    from aff.learn.bayesnet import effect_table
+    from aff.plan.learned import load_point
+
+    cfg, exp = without_push_forward
+    robot = ("push_left", "push_right", "lift")
+    plan = OmegaConf.merge(cfg.plan, {"neighbours": 5, "particles": 2})
+    point = load_point(exp, 4, 3, "pca", cfg.inputs, robot)
+    states = point.starts()[:3]
+    for model in ("paper", "local", "boosted"):
+        models = point.one_step(model, plan)
+        for one_step in (models.network_model, models.svm_model):
+            assert one_step.actions == robot
+            proba, children = one_step.given(states[0], states[0]).branches(states)
+            assert proba.shape[:2] == (3, 3) and children.shape[:2] == (3, 3)
+    table = load_point(exp, 4, 3, "pca", cfg.inputs, robot).one_step().network_model.base.table
+    np.testing.assert_array_equal(table, effect_table(point.network, 4, 4)[:, [0, 1, 3]])  # the network's lift is state 3
+    with pytest.raises(ValueError, match=r"train interactions of actions outside sim.actions \['push_left', 'lift'\]"):
+        load_point(exp, 4, 3, "pca", cfg.inputs, ("push_left", "lift")).one_step()
 
 
 ABLATIONS = {

@@ -238,10 +238,18 @@ def test_the_conditioned_local_and_boosted_models_are_never_worse_than_the_paper
 def test_fixed_policy_pushes_towards_the_nearest_edge_for_gone():
     table = {"x_min": -0.65, "x_max": 0.30, "y_min": -0.40, "y_max": 0.40}
     gone = Goal("gone", 0.0, LAYOUT)
-    assert fixed_action(gone, state(x=0.0, y=0.35), table) == "push_left"
-    assert fixed_action(gone, state(x=0.0, y=-0.3), table) == "push_right"
-    assert fixed_action(gone, state(x=0.25, y=0.0), table) == "push_forward"
-    assert fixed_action(Goal("lifted", 0.05, LAYOUT), state(), table) == "lift"
+    assert fixed_action(gone, state(x=0.0, y=0.35), table, ACTIONS) == "push_left"
+    assert fixed_action(gone, state(x=0.0, y=-0.3), table, ACTIONS) == "push_right"
+    assert fixed_action(gone, state(x=0.25, y=0.0), table, ACTIONS) == "push_forward"
+    assert fixed_action(Goal("lifted", 0.05, LAYOUT), state(), table, ACTIONS) == "lift"
+
+
+def test_fixed_policy_for_gone_pushes_only_as_the_robot_can():
+    """Without push_forward, an object nearest the far edge goes to the nearer of the side edges."""
+    table = {"x_min": -0.65, "x_max": 0.30, "y_min": -0.40, "y_max": 0.40}
+    gone, pushes = Goal("gone", 0.0, LAYOUT), ("push_left", "push_right", "lift")
+    assert fixed_action(gone, state(x=0.25, y=0.1), table, pushes) == "push_left"
+    assert fixed_action(gone, state(x=0.25, y=-0.1), table, pushes) == "push_right"
 
 
 def _episodes(outcomes):

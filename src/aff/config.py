@@ -27,6 +27,7 @@ from aff import schema
 from aff.data.features import feature_names
 from aff.learn.nodes import FACTORED_NODES
 from aff.perception.split import n_test_rows
+from aff.plan.actions import MATCHING_ACTION
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
@@ -388,6 +389,11 @@ def _check_across_keys(c: schema.Root) -> None:
             f"bottlenecks below the {n_inputs} object features")
     if c.dataset is None:
         _check_simulated_data(c)
+        # the fixed policy repeats a goal's action (aff.plan.oracle), and the robot has only sim.actions
+        lacking = [f"{goal} needs {action}" for goal, action in MATCHING_ACTION.items()
+                   if goal in c.plan.goals and action not in sim.actions]
+        require(not lacking, "plan.goals", c.plan.goals,
+                f"goals whose action the robot has (sim.actions = {sim.actions}): {', '.join(lacking)}")
         check_structure_search(c.bn.search, FACTORED_NODES)
     else:
         check_dataset(c.dataset)

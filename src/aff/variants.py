@@ -238,9 +238,11 @@ def resolve(experiment: str, overrides: Iterable[str]) -> Run:
 
     def covered_with(some: Iterable[str], keys) -> dict | None:
         """The stage's keys under only ``some`` of the overrides; None where those alone are no
-        valid configuration."""
+        valid configuration, by the schema or a rule across keys (a job given only ``some`` would
+        fail its own validation: ``sim.actions`` without ``lift`` needs ``plan.goals`` without
+        ``lifted``, so the simulation's jobs are given both)."""
         try:
-            return aff_config.covered(compose(experiment, (*folder_keys, *some)), keys)
+            return aff_config.covered(aff_config.validate(compose(experiment, (*folder_keys, *some))), keys)
         except aff_config.ConfigError:
             return None
 

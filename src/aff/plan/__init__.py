@@ -1,6 +1,7 @@
 """Goal-directed action selection and multi-step planning with learned affordances.
 
 - ``goals``: goal regions in feature space (left / right / farther / lifted / gone).
+- ``actions``: the robot's actions an episode may execute (``sim.actions``), and each goal's.
 - ``model``: the one-step model protocol, its network and deterministic (SVM) forms, and
   the ``paper``, ``conditioned`` and ``local`` ways of predicting the next state.
 - ``search``: best-first planning in perceptual space as in [29], exhaustive search, the

@@ -6,8 +6,9 @@ network, and the SVM effect predictor of [29] (baseline ``effect_from_object_act
 Each branch's effect vector (``aff.plan.model``) is a mean 43-d effect on the train split,
 read through ``inputs.vanished_effect``. States stay 43-d: the object-space models apply
 ``inputs.object_set`` themselves, and ``svm_predict`` applies it to the SVM's inputs.
-Models fitted on other ``inputs`` than the config's are refused (ConfigError). ``load_point``
-reads all of it once; ``LearnedPoint.one_step`` builds each one-step model (``plan.models``).
+Models fitted on other ``inputs`` than the config's are refused (ConfigError). The models plan
+with the robot's actions (``sim.actions``) alone. ``load_point`` reads all of it once;
+``LearnedPoint.one_step`` builds each one-step model (``plan.models``).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from aff.learn.categories import load_model, load_space_model, nearest_centre
 from aff.learn.inputs import action_index, effect_columns, object_columns, object_state_view, read_inputs, train_mask
 from aff.learn.svm import load_baseline
 from aff.paths import ExperimentPaths, required
+from aff.plan.actions import repertoire
 from aff.plan.goals import FeatureLayout
 from aff.plan.model import (
     BoostedProba,
@@ -88,8 +90,9 @@ class LearnedPoint:
     effect_labels: np.ndarray  # effect category of every row of ``features``
     object_categories: Path  # the point's categories.parquet (read by the conditioned model)
     categorize: Callable[[np.ndarray], np.ndarray]
-    svm_predict: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    svm_predict: Callable[[np.ndarray, np.ndarray], np.ndarray]  # (states, indices into ACTIONS)
     object_k: int
+    actions: tuple[str, ...]  # what the robot can do, in ACTIONS order (aff.data.shards.repertoire)
 
     def starts(self) -> np.ndarray:
         """Every row's start state (its init features in the layout's order), as the models see them."""
@@ -112,7 +115,14 @@ class LearnedPoint:
         train = train_mask(df)
         train_effects = df.loc[train, effect_columns(df)].to_numpy(dtype=np.float64)
         train_labels = self.effect_labels[train]
-        train_actions = action_index(df)[train]
+        # the models' action axis is the robot's actions; the network's and the SVM's are ACTIONS
+        states = np.array([ACTIONS.index(a) for a in self.actions])
+        position = np.full(len(ACTIONS), -1)
+        position[states] = np.arange(len(states))
+        train_actions = position[action_index(df)[train]]
+        if (train_actions < 0).any():
+            raise ValueError(f"train interactions of actions outside sim.actions {list(self.actions)}: the features "
+                             "are not of this configuration's simulation")
         if model == "paper":
             effects = effect_prototypes(train_effects, train_labels, n_effects)
         else:
@@ -123,10 +133,12 @@ class LearnedPoint:
                                  "rerun learn_point")
             train_objects = objects.to_numpy(dtype=np.int64)[train]
             effects = conditioned_effects(train_effects, train_labels, train_objects, train_actions, self.object_k,
-                                          len(ACTIONS), n_effects, plan.min_branch_count)
+                                          len(self.actions), n_effects, plan.min_branch_count)
         keep = model != "paper"
-        network_model = NetworkModel.from_network(self.network, self.object_k, self.categorize, effects, ACTIONS, keep)
-        svm_model = DeterministicModel(self.svm_predict, effects, ACTIONS, self.categorize, keep)
+        network_model = NetworkModel.from_network(self.network, self.object_k, self.categorize, effects, self.actions,
+                                                  keep, states)
+        svm_model = DeterministicModel(lambda s, a: self.svm_predict(s, states[a]), effects, self.actions,
+                                       self.categorize, keep)
         if model == "paper":
             return LearnedModels(network=self.network, network_model=Memoized(network_model),
                                  svm_model=Memoized(svm_model), layout=self.layout, features=df)
@@ -136,15 +148,15 @@ class LearnedPoint:
         final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
         if model in ("local", "particles", "boosted"):
             # how many train rows an action has is the data's, so this is checked here, not at snakemake -n
-            fewest = int(np.bincount(train_actions, minlength=len(ACTIONS)).min())
+            fewest = int(np.bincount(train_actions, minlength=len(self.actions)).min())
             require(plan.neighbours <= fewest, "plan.neighbours", plan.neighbours,
                     f"at most {fewest}, the train interactions of the action with the fewest (the {model} "
                     "model's nearest neighbours are of the same action)")
-            near = NearestEffects.fit(init, train_effects, train_labels, train_actions, len(ACTIONS), n_effects,
-                                      plan.neighbours)
+            near = NearestEffects.fit(init, train_effects, train_labels, train_actions, len(self.actions),
+                                      n_effects, plan.neighbours)
             particles = plan.particles if model in PARTICLE_MODELS else 0
             boosted = (BoostedProba.fit(init, train_labels, train_actions,
-                                        {ACTIONS.index(a): a for a in plan.boosted_actions}, n_effects)
+                                        {self.actions.index(a): a for a in plan.boosted_actions}, n_effects)
                        if model == "boosted" else None)
             network_model = Local(network_model, near, plan.prior_weight, particles, boosted)
             svm_model = Local(svm_model, near, None, particles)
@@ -159,11 +171,14 @@ class LearnedPoint:
 
 def load_plan_point(exp: ExperimentPaths, cfg) -> LearnedPoint:
     """The sweep point the planner plans at (``plan.object_k``, ``plan.bottleneck``), in the config's space and inputs."""
-    return load_point(exp, cfg.plan.object_k, cfg.plan.bottleneck, cfg.cluster.space, cfg.inputs)
+    return load_point(exp, cfg.plan.object_k, cfg.plan.bottleneck, cfg.cluster.space, cfg.inputs,
+                      repertoire(cfg.sim.actions))
 
 
-def load_point(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, inputs) -> LearnedPoint:
-    """The sweep point's learned models for the planner; ``inputs`` is the config's inputs section."""
+def load_point(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str, inputs,
+               actions: tuple[str, ...]) -> LearnedPoint:
+    """The sweep point's learned models for the planner; ``inputs`` is the config's inputs section,
+    ``actions`` the robot's (``sim.actions``, in ``ACTIONS`` order)."""
     features = exp.features
     df = read_inputs(features, inputs)
     names = tuple(c.removeprefix("init_") for c in object_columns(df))
@@ -186,4 +201,4 @@ def load_point(exp: ExperimentPaths, object_k: int, bottleneck: int, space: str,
 
     return LearnedPoint(network=network, layout=FeatureLayout(names), features=df,
                         effect_labels=labels.to_numpy(dtype=np.int64), object_categories=point.categories,
-                        categorize=categorize, svm_predict=svm_predict, object_k=object_k)
+                        categorize=categorize, svm_predict=svm_predict, object_k=object_k, actions=tuple(actions))

@@ -163,9 +163,12 @@ class NetworkModel:
 
     @classmethod
     def from_network(cls, network, n_objects: int, categorize, effects, actions,
-                     keep_category: bool = False) -> "NetworkModel":
-        """Tabulate ``network.query("effect", {"object": o, "action": a})`` for all o, a."""
-        return cls(effect_table(network, n_objects, len(actions)), categorize, effects, tuple(actions), keep_category)
+                     keep_category: bool = False, states: np.ndarray | None = None) -> "NetworkModel":
+        """Tabulate ``network.query("effect", {"object": o, "action": a})`` for all o, a; ``states``
+        are the network's action states of ``actions`` (0, 1, ... by default)."""
+        states = np.arange(len(actions)) if states is None else np.asarray(states)
+        table = effect_table(network, n_objects, int(states.max()) + 1)[:, states]
+        return cls(table, categorize, effects, tuple(actions), keep_category)
 
     def given(self, origin: np.ndarray, start: np.ndarray) -> "NetworkModel":
         return replace(self, categorize=_category_of(self.categorize, start)) if self.keep_category else self

@@ -13,9 +13,10 @@ physics in the oracle and the closed loop: both run in a ``PlanningWorld``, whos
 ``Scene(branching=True)`` has a parked arm that never sleeps (the dataset's does, which changes
 outcomes by solver noise only).
 
-The fixed policy repeats the action that matches the goal (``fixed_action``). Neither
-depends on the learned models, so the ``oracle`` stage runs once per scene set and the
-plan stage reads its ``oracle.csv``.
+The fixed policy repeats the action that matches the goal (``fixed_action``). Both act only
+with the robot's actions, ``sim.actions``, as the learned policies do. Neither depends on the
+learned models, so the ``oracle`` stage runs once per scene set and the plan stage reads its
+``oracle.csv``.
 """
 
 from __future__ import annotations
@@ -29,23 +30,22 @@ from tqdm import tqdm
 
 from aff.data.atomic import write_text
 from aff.data.features import VISIBILITY_FEATURE, feature_names
-from aff.data.shards import ACTIONS
 from aff.paths import ExperimentPaths
+from aff.plan.actions import MATCHING_ACTION, repertoire
 from aff.plan.closed_loop import EpisodeResult, PlanningWorld, episode_row, run_episode
 from aff.plan.goals import FeatureLayout, Goal, make_goals
 from aff.plan.scenes import episode_scenes
 
-_MATCHING_ACTION = {"left": "push_left", "right": "push_right", "farther": "push_forward", "lifted": "lift"}
 
-
-def fixed_action(goal: Goal, origin: np.ndarray, table: Mapping) -> str:
-    """The action that matches the goal; for ``gone``, the push towards the table edge nearest
-    the object's perceived centre (there is no push towards the robot)."""
-    if goal.kind in _MATCHING_ACTION:
-        return _MATCHING_ACTION[goal.kind]
+def fixed_action(goal: Goal, origin: np.ndarray, table: Mapping, actions: tuple[str, ...]) -> str:
+    """The action that matches the goal; for ``gone``, of the pushes in ``actions``, the one
+    towards the table edge nearest the object's perceived centre (there is no push towards
+    the robot). The configuration makes sure ``actions`` hold each goal's (``aff.config``)."""
+    if goal.kind in MATCHING_ACTION:
+        return MATCHING_ACTION[goal.kind]
     x, y = goal.layout.centre(origin, "x"), goal.layout.centre(origin, "y")
     room = {"push_left": table["y_max"] - y, "push_right": y - table["y_min"], "push_forward": table["x_max"] - x}
-    return min(room, key=room.get)
+    return min((a for a in room if a in actions), key=room.get)
 
 
 def oracle_search(scene, perceive: Callable[[], np.ndarray], noise: np.random.Generator, goal: Goal,
@@ -94,16 +94,17 @@ def run_oracle(cfg, exp: ExperimentPaths) -> None:
     layout = FeatureLayout(feature_names(cfg.perception.n_bins))
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, layout, plan.visible_min)
     scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, sim.objects)
+    actions = repertoire(sim.actions)
     rows = []
     with PlanningWorld(cfg) as world:
         for spec in tqdm(scenes, desc="oracle", file=sys.stderr):
             goal = goals[spec.goal_index]
             perceive, _ = world.start(spec)
             start_pose = world.scene.object_pose()
-            result = run_episode(world.scene, perceive, goal, "fixed", plan.depth, False, ACTIONS,
-                                 fixed=lambda origin: fixed_action(goal, origin, sim.table))
+            result = run_episode(world.scene, perceive, goal, "fixed", plan.depth, False, actions,
+                                 fixed=lambda origin: fixed_action(goal, origin, sim.table, actions))
             rows.append({**episode_row(goal, spec, "fixed", result, start_pose), "simulated": len(result.actions)})
             perceive, noise = world.start(spec)
-            result, simulated = oracle_search(world.scene, perceive, noise, goal, ACTIONS, plan.depth)
+            result, simulated = oracle_search(world.scene, perceive, noise, goal, actions, plan.depth)
             rows.append({**episode_row(goal, spec, "oracle", result, start_pose), "simulated": simulated})
     write_text(pd.DataFrame(rows).to_csv(index=False), exp.oracle)
