@@ -303,6 +303,36 @@ def test_a_missing_value_of_a_categorical_node_is_named_with_its_line(salvi, col
         importer.build(dataset, 0)
 
 
+def test_a_missing_group_is_named_with_its_line(salvi):
+    """Before, the trials with an empty group cell became one group, and so one fold, silently."""
+    lines = (salvi / "affdata.txt").read_text().splitlines()
+    for i in (3, 9):
+        lines[i] = "\t" + lines[i].split("\t", 1)[1]
+    (salvi / "affdata.txt").write_text("\n".join(lines) + "\n")
+    dataset, _ = contract("salvi_affordances", salvi, "dataset.group=[Exp]")
+    with pytest.raises(DatasetError, match=r"affdata.txt, column 'Exp', line 4: a missing value \(''\); dataset.group "
+                                           r"names each trial's group, whose trials share a fold \(2 such rows\)"):
+        importer.build(dataset, 0)
+
+
+def test_a_file_that_is_not_utf8_is_named_with_the_line_of_its_first_such_byte(salvi):
+    lines = (salvi / "affdata.txt").read_text().splitlines()
+    lines[40] = lines[40].replace("\t", "\tjaune\u00e9", 1)  # past the first block a decoder reads
+    (salvi / "affdata.txt").write_bytes(("\n".join(lines) + "\n").encode("latin-1"))
+    dataset, _ = contract("salvi_affordances", salvi)
+    with pytest.raises(DatasetError, match=r"affdata.txt, line 41: byte 0xe9 is not UTF-8; expected a UTF-8 text file"):
+        check_headers(dataset)  # at snakemake -n, before any job
+
+
+def test_a_byte_order_mark_is_no_part_of_the_first_column(salvi):
+    plain, _ = contract("salvi_affordances", salvi)
+    expected = importer.build(plain, 0)
+    path = salvi / "affdata.txt"
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())  # as spreadsheet programs save UTF-8
+    check_headers(plain)
+    pd.testing.assert_frame_equal(importer.build(plain, 0), expected)
+
+
 def test_an_entity_without_descriptors_is_named(icub):
     _replace_line(icub / "all_effs.txt", 3, "fortyfive,", "curled,")
     dataset, _ = contract("icub_hand_posture", icub)
@@ -368,3 +398,40 @@ def test_bad_contracts_are_refused_naming_the_key(icub, override, key, expected)
 
 def test_the_effs_header_of_the_shapes_is_the_sets_own():
     assert EFFS_HEADER.split(",")[:3] == ["postureName", "objectName", "action"]
+
+
+def test_a_binned_node_whose_rows_all_fall_in_one_bin_is_refused_at_the_import(icub):
+    """Before, it passed, and PC made every other node a parent of its one state."""
+    dataset, _ = contract("icub_hand_posture", icub, "dataset.nodes.effect_x.edges=[1.0,2.0]")
+    with pytest.raises(DatasetError, match=r"all_effs.txt, column 'dx': every row falls in one bin of node 'effect_x' "
+                                           r"\(\[1.0, 2.0\]\): one state"):
+        importer.build(dataset, 0)
+
+
+def test_more_joint_states_than_the_network_answers_from_are_refused_at_the_import(salvi):
+    """Before, a fold found it after its structure searches (12 minutes in a measured case)."""
+    path = salvi / "affdata.txt"
+    table = pd.read_csv(path, sep="\t", dtype=str)
+    for column in ("Color", "Size", "Shape"):  # a category per trial, in each of three nodes
+        table[column] = [f"{column}{i}" for i in range(len(table))]
+    table.to_csv(path, sep="\t", index=False)
+    dataset, _ = contract("salvi_affordances", salvi)
+    with pytest.raises(DatasetError, match=r"affdata.txt: \d+ joint states of the nodes \(\{'action': 3, .*'color': "
+                                           rf"{len(table)},.*\), above the 20000000"):
+        importer.build(dataset, 0)
+
+
+@pytest.mark.parametrize("spec, columns", [
+    ({"method": "categorical"}, ["x.a"]),
+    ({"method": "kmeans", "k": 3}, ["x.a", "x.b"]),
+    ({"method": "pca_bins", "components": 2, "bins": 3}, ["x.a", "x.b"]),
+    ({"method": "bins", "edges": [0.0, 0.5]}, ["x.a", "x.b"]),
+])
+def test_the_states_known_before_the_folds_are_those_a_fold_fits(spec, columns):
+    from aff.datasets.states import n_states
+
+    rng = np.random.default_rng(0)
+    rows = pd.DataFrame({"x.a": rng.integers(0, 4, 60).astype(float), "x.b": rng.normal(size=60)})
+    if spec["method"] == "categorical":
+        rows["x.a"] = rows["x.a"].astype(str)
+    assert n_states(spec, columns, rows) == NodeStates("n", spec, columns).fit(rows, rows).n_states

@@ -7,6 +7,7 @@ module only); ``read_table`` reads a whole file, every cell as stripped text.
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 from typing import Iterable, Mapping
 
@@ -29,6 +30,19 @@ def first_data_line(spec: Mapping) -> int:
     return 2 if spec["header"] is True else 1
 
 
+def _text(path: Path) -> str:
+    """The file's text, UTF-8, less the byte-order mark that spreadsheet programs write first
+    (it would become part of the first column's name). Another encoding is refused, naming the
+    line of its first byte that is not UTF-8: decoded line by line, that error names neither."""
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise DatasetError(path, f"byte {data[exc.start]:#04x} is not UTF-8; expected a UTF-8 text file (a file "
+                                 "saved as Latin-1 converts with iconv -f latin1 -t utf-8)", line=line) from None
+
+
 def header(dataset_dir: str | Path, spec: Mapping) -> list[str]:
     """The column names of a table: its first line, or the contract's list for a file without one."""
     path = table_path(dataset_dir, spec)
@@ -37,8 +51,7 @@ def header(dataset_dir: str | Path, spec: Mapping) -> list[str]:
                                  f"{Path(dataset_dir)} (README, \"Learning from recorded robot data\")")
     if spec["header"] is not True:
         return list(spec["header"])
-    with open(path, newline="") as fh:
-        first = next(csv.reader(fh, delimiter=spec["delimiter"]), None)
+    first = next(csv.reader(io.StringIO(_text(path), newline=""), delimiter=spec["delimiter"]), None)
     if first is None:
         raise DatasetError(path, "empty file; expected a header line naming the columns", line=1)
     if not first:
@@ -108,20 +121,19 @@ def read_table(dataset_dir: str | Path, spec: Mapping):
     path = table_path(dataset_dir, spec)
     names = header(dataset_dir, spec)
     rows, lines = [], []
-    with open(path, newline="") as fh:
-        reader = csv.reader(fh, delimiter=spec["delimiter"])
-        if spec["header"] is True:
-            next(reader)
-        for line, row in enumerate(reader, start=first_data_line(spec)):
-            if not row:
-                continue  # a blank line
-            if len(row) == len(names) + 1 and row[-1].strip() == "":
-                row = row[:-1]
-            if len(row) != len(names):
-                raise DatasetError(path, f"{len(row)} fields, expected the header's {len(names)} "
-                                         f"(delimiter {spec['delimiter']!r})", line=line)
-            rows.append([cell.strip() for cell in row])
-            lines.append(line)
+    reader = csv.reader(io.StringIO(_text(path), newline=""), delimiter=spec["delimiter"])
+    if spec["header"] is True:
+        next(reader)
+    for line, row in enumerate(reader, start=first_data_line(spec)):
+        if not row:
+            continue  # a blank line
+        if len(row) == len(names) + 1 and row[-1].strip() == "":
+            row = row[:-1]
+        if len(row) != len(names):
+            raise DatasetError(path, f"{len(row)} fields, expected the header's {len(names)} "
+                                     f"(delimiter {spec['delimiter']!r})", line=line)
+        rows.append([cell.strip() for cell in row])
+        lines.append(line)
     table = pd.DataFrame(rows, columns=names, dtype=str)
     table.attrs["path"], table.attrs["lines"] = path, lines
     return table

@@ -3,8 +3,10 @@
 Bad input is refused with the file, column and line (``DatasetError``), before anything is
 written: a column the contract names but the file lacks, an action the contract does not declare,
 a value that is no number where a node needs numbers, a missing value where a categorical node
-needs a state, an entity of the trial table that no row of its descriptor table describes, a node
-or an action column that holds one value only, a group column that leaves fewer groups than folds.
+needs a state or a group column a group, a file that is not UTF-8 (``aff.datasets.files``), an entity of the trial table that no row of its descriptor table describes, a node
+or an action column that holds one value only (a binned node all in one bin), a group column that
+leaves fewer groups than folds, more joint states than the network can answer from
+(``aff.datasets.states.check_before_folds``).
 """
 
 from __future__ import annotations
@@ -60,12 +62,17 @@ def _values(table: pd.DataFrame, column: str, categorical: bool, what: str) -> n
     missing: an empty cell would silently become a state of its own), else its numbers."""
     if not categorical:
         return _numbers(table, column, what)
+    return _present(table, column, f"{what} is categorical and needs a state in every row")
+
+
+def _present(table: pd.DataFrame, column: str, why: str) -> np.ndarray:
+    """A text column's cells, none of them missing (``_MISSING_TEXT``); ``why`` says who needs them."""
     missing = table[column].str.lower().isin(_MISSING_TEXT).to_numpy()
     if missing.any():
         row = int(np.flatnonzero(missing)[0])
-        raise DatasetError(table.attrs["path"], f"a missing value ({table[column].iloc[row]!r}); {what} is "
-                                                f"categorical and needs a state in every row ({int(missing.sum())} "
-                                                "such rows)", column=column, line=line_of(table, row))
+        raise DatasetError(table.attrs["path"], f"a missing value ({table[column].iloc[row]!r}); {why} "
+                                                f"({int(missing.sum())} such rows)", column=column,
+                           line=line_of(table, row))
     return table[column].to_numpy()
 
 
@@ -151,6 +158,9 @@ def build(dataset: Mapping, seed: int) -> pd.DataFrame:
 
     frame = pd.DataFrame({"trial": np.arange(len(trials), dtype=np.int64)})
     if dataset["group"]:
+        # an empty cell would make its trials one group of their own, and so, silently, a fold
+        for column in dataset["group"]:
+            _present(trials, column, "dataset.group names each trial's group, whose trials share a fold")
         frame["group"] = trials[list(dataset["group"])].agg("|".join, axis=1).to_numpy()
     else:
         frame["group"] = frame["trial"].astype(str)
@@ -183,6 +193,9 @@ def build(dataset: Mapping, seed: int) -> pd.DataFrame:
     frame = frame.drop(columns=views)
 
     _check_states(frame, dataset, tables)
+    from aff.datasets.states import check_before_folds  # it imports this module
+
+    check_before_folds(frame, dataset, path)
     n_groups = frame["group"].nunique()
     if n_groups < dataset["folds"]:
         what = f"the group columns {list(dataset['group'])}" if dataset["group"] else "the trials"

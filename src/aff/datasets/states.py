@@ -108,6 +108,45 @@ class NodeStates:
         return _radix(digits, [len(edges) + 1] * len(digits))
 
 
+def n_states(spec: Mapping, columns: Sequence[str], every_row: pd.DataFrame) -> int:
+    """How many states :meth:`NodeStates.fit` gives a node of ``spec`` over ``columns``, known
+    before any fold: a categorical node's distinct values, ``k`` clusters, ``bins`` per PCA
+    component, a bin per edge and one more per column."""
+    method = spec["method"]
+    if method == "categorical":
+        return int(every_row[columns[0]].astype(str).nunique())
+    if method == "kmeans":
+        return int(spec["k"])
+    if method == "pca_bins":
+        return int(spec["bins"]) ** int(spec["components"])
+    return (len(spec["edges"]) + 1) ** len(columns)
+
+
+def check_before_folds(frame: pd.DataFrame, dataset: Mapping, path) -> None:
+    """What the folds would find only after their fits, refused at the import (``DatasetError``
+    on ``path``, the trial table): a binned node whose rows all fall in one bin (one state, which
+    the structure searches cannot judge, as a column of one value), and more joint states of all
+    the nodes than the network's questions can be answered from (``MAX_JOINT_STATES``)."""
+    from aff.datasets.files import DatasetError
+    from aff.learn.structure import MAX_JOINT_STATES
+
+    counts = {"action": len(dataset["action"]["values"])}
+    for node, spec in dataset["nodes"].items():
+        columns = node_columns(dataset, node)
+        counts[node] = n_states(spec, columns, frame)
+        if spec["method"] == "bins":
+            used = np.unique(NodeStates(node, spec, columns).fit(frame, frame).transform(frame))
+            if len(used) < 2:
+                raise DatasetError(path, f"every row falls in one bin of node {node!r} ({list(spec['edges'])}): one "
+                                         "state, nothing to learn; expected edges inside the values "
+                                         f"(dataset.nodes[{node}].edges)", column=",".join(c.split(".", 1)[1] for c in columns))
+    joint = int(np.prod(list(counts.values()), dtype=object))
+    if joint > MAX_JOINT_STATES:
+        raise DatasetError(path, f"{joint} joint states of the nodes ({counts}), above the {MAX_JOINT_STATES} the "
+                                 "network's questions can be answered from; expected fewer states per node "
+                                 "(fewer categories, a smaller k or fewer bins)")
+
+
 @dataclass(frozen=True)
 class FoldStates:
     """Every node's states of one fold: the integer table (one column per node, ``fold``),
