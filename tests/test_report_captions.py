@@ -49,6 +49,15 @@ def test_caption_renders_without_a_warning(caption):
 
 
 @pytest.mark.parametrize("caption", CAPTIONS, ids=lambda p: p.name)
+def test_caption_links_to_no_panel_of_snakemakes_old_report(caption):
+    """Snakemake still appends these targets, but the report of Snakemake 9 has no show_panel: a click
+    on them only raised a ReferenceError (its menu opens the panels)."""
+    text = jinja2.Environment().from_string(caption.read_text() + SNAKEMAKE_LINKS).render(snakemake=SNAKEMAKE)
+    html = publish_parts(text, writer="html", settings_overrides={"report_level": 4})["body"]
+    assert "javascript:" not in html
+
+
+@pytest.mark.parametrize("caption", CAPTIONS, ids=lambda p: p.name)
 def test_caption_cites_only_the_papers_numbers(caption):
     cited = set(re.findall(r"\d+(?:\.\d+)?%", caption.read_text()))
     assert cited <= _paper_percentages(), f"{caption.name} cites {cited - _paper_percentages()}, not in paper_numbers"
