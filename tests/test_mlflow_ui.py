@@ -71,7 +71,7 @@ def server(tmp_path_factory):
     env = {**os.environ, "MLFLOW_TRACKING_URI": uri}
     log = open(folder / "server.log", "w")
     process = subprocess.Popen(
-        [sys.executable, "-m", "aff.apps.track_ui", "experiment=smoke", f"tracking.ui_port={port}",
+        [sys.executable, "-m", "aff.apps.track_ui", "experiment=smoke", "exp_name=ui_check", f"tracking.ui_port={port}",
          f"hydra.run.dir={folder / 'hydra'}"],
         env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     base = f"http://127.0.0.1:{port}"

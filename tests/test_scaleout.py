@@ -225,11 +225,11 @@ def test_concurrent_clients_lose_no_run_metric_or_artifact(server, tmp_path):
 def test_the_ui_app_points_to_the_servers_own_ui_and_starts_nothing(server, tmp_path):
     """MLflow cannot serve a UI over another server; the server has its own."""
     exp_name = f"ui_{os.getpid()}"
+    _, experiment_id = track.ensure_experiment(exp_name, server)  # the UI app opens it, and creates none
     done = subprocess.run([sys.executable, "-m", "aff.apps.track_ui", "experiment=smoke", f"exp_name={exp_name}",
                            "tracking=server", f"tracking.uri={server}", "tracking.ui_port=5099",
                            f"paths.results={tmp_path}"],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
-    _, experiment_id = track.ensure_experiment(exp_name, server)
     assert (f"the tracking server {server} serves the MLflow UI itself; experiment {exp_name}: "
             f"{track.experiment_page(server, experiment_id)}") in done.stderr

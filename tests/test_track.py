@@ -216,6 +216,22 @@ def test_experiments_open_on_model_training_in_the_ui(store, exp):
     assert client.get_experiment(chosen).tags[track.EXPERIMENT_KIND_TAG] == "genai_development"
 
 
+def test_the_ui_opens_only_an_experiment_the_store_holds(store, exp, tmp_path):
+    """Before, the UI app in a smoke folder created and opened an empty experiment 'paper'."""
+    from aff.apps.track_ui import existing_experiment
+
+    _, experiment_id = track.ensure_experiment(exp, store)
+    assert existing_experiment(exp, store) == experiment_id
+    with pytest.raises(LookupError, match=rf"has no experiment 'paper'; it has \[.*'{exp}'.*\]: expected "
+                                          r"experiment=<name>"):
+        existing_experiment("paper", store)
+    assert "paper" not in {e.name for e in MlflowClient(store).search_experiments()}
+    missing = tmp_path / "mlflow.db"
+    with pytest.raises(LookupError, match=r"no MLflow store at .*: nothing was logged from this folder"):
+        existing_experiment(exp, f"sqlite:///{missing}")
+    assert not missing.exists()
+
+
 def test_run_params_name_the_variant_and_learning_seed(tmp_path):
     from aff.config import compose
     from aff.paths import ExperimentPaths
