@@ -162,6 +162,8 @@ BAD_VALUES = [
     # K-means needs a row per category: the smoke run has 48 interactions, 5 of them the test split's
     ("cluster.effect_k=44", "cluster.effect_k", "at most the 43 train rows"),
     ("sweep.object_k=[5,7,44]", "sweep.object_k", "at most the 43 train rows"),
+    ("bn.nodes.shape_k=100", "bn.nodes.shape_k", "at most the 43 train rows"),  # else factor_nodes failed
+    ("bn.nodes.shape_change_k=44", "bn.nodes.shape_change_k", "at most the 43 train rows"),
     ("sweep.reference.object_k=8", "sweep.reference.object_k", r"one of sweep.object_k \[5, 7\]"),
     ("plan.bottleneck=4", "plan.bottleneck", "a point of the sweep"),
     # the default plan.models has boosted, whose trees learn the lift from its rows
@@ -178,6 +180,19 @@ def test_bad_values_name_key_value_and_expectation(override, key, expected):
         validate(smoke_with(override))
     assert err.value.key == key
     assert f"config key {key!r} = " in str(err.value)
+
+
+def test_more_neighbours_than_an_action_will_have_train_rows_fail_the_dry_run():
+    """The smoke run's 48 interactions leave the action with the fewest 10 train rows (the
+    pipeline test checks the figure against the data); before, plan.neighbours=500 passed
+    snakemake -n and failed in the plan job, after the simulation and all learning."""
+    from aff.config import check_planned_split
+
+    check_planned_split(validate(smoke_with("plan.neighbours=10")))
+    with pytest.raises(ConfigError, match=r"'plan.neighbours' = 11: expected at most 10, the train interactions of the "
+                                          r"action with the fewest \(the models \['boosted'\]"):
+        check_planned_split(validate(smoke_with("plan.neighbours=11")))
+    check_planned_split(validate(compose("smoke", ["plan.neighbours=500", "plan.particles=5", "plan.models=[paper]"])))
 
 
 @pytest.mark.parametrize("overrides", [

@@ -143,6 +143,20 @@ def test_planning_table_is_there(smoke):
             assert pd.isna(row.success_rate), row
 
 
+def test_the_dry_run_counts_the_planners_neighbours_as_the_data_holds_them(smoke):
+    """aff.config.check_planned_split, from the simulation's plan and the split, agrees with the
+    train interactions of the data the plan job reads."""
+    from aff.config import ConfigError, check_planned_split, compose, validate
+
+    work, _ = smoke
+    features = pd.read_parquet(work / "results/smoke/features.parquet", columns=["action", "split"])
+    fewest = int(features[features.split == "train"].action.value_counts().min())
+    check_planned_split(validate(compose("smoke", [f"plan.neighbours={fewest}"])))
+    with pytest.raises(ConfigError, match=rf"'plan.neighbours' = {fewest + 1}: expected at most {fewest}, the train "
+                                          "interactions of the action with the fewest"):
+        check_planned_split(validate(compose("smoke", [f"plan.neighbours={fewest + 1}"])))
+
+
 def test_a_second_run_has_nothing_to_do(smoke):
     work, env = smoke
     dry = snakemake(work, "-n", "--config", "experiment=smoke", env=env)
@@ -196,6 +210,8 @@ def test_after_a_failed_point_a_rerun_does_only_what_is_missing(smoke_copy):
     ("perception.batch_size=7", "perception.batch_size is a runtime key"),
     ("ae.bottleneck=3", "each job takes ae.bottleneck from its output path"),
     ("experiment=paper", "expected --config experiment=paper"),
+    # the workflow counts the simulation's train rows per action (aff.config.check_planned_split)
+    ("plan.neighbours=500", "'plan.neighbours' = 500: expected at most 10"),
 ])
 def test_bad_overrides_fail_the_dry_run_naming_the_key(tmp_path, override, named):
     done = subprocess.run([*SNAKEMAKE, "--directory", str(tmp_path), "-n", "--config", "experiment=smoke",

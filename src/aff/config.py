@@ -432,7 +432,7 @@ def _check_simulated_data(c: schema.Root) -> None:
     """What the simulated data must hold for learning to start: two actions or more (the network
     and the SVM baselines predict the action), every object type and action in every shard
     (each shard draws them in turn, from the first), rows on both sides of the split, and no
-    more object or effect categories than train rows."""
+    more object, effect or shape categories than train rows."""
     sim = c.sim
     require(len(sim.actions) >= 2, "sim.actions", sim.actions,
             "at least two actions: the network and the SVM baselines predict the action from the object and the effect")
@@ -445,10 +445,43 @@ def _check_simulated_data(c: schema.Root) -> None:
     require(0 < n_test < n, "perception.test_fraction", c.perception.test_fraction,
             f"a fraction that leaves rows on both sides of the split of the {n} interactions "
             f"(sim.n_shards x sim.interactions_per_shard); it makes {n - n_test} train and {n_test} test rows")
+    nodes = c.bn.nodes
     for key, value, most in (("sweep.object_k", c.sweep.object_k, max(c.sweep.object_k)),
-                             ("cluster.effect_k", c.cluster.effect_k, c.cluster.effect_k)):
+                             ("cluster.effect_k", c.cluster.effect_k, c.cluster.effect_k),
+                             ("bn.nodes.shape_k", nodes.shape_k, nodes.shape_k),
+                             ("bn.nodes.shape_change_k", nodes.shape_change_k, nodes.shape_change_k)):
         require(most <= n - n_test, key, value,
                 f"at most the {n - n_test} train rows: K-means makes each category from one or more of them")
+
+
+def check_planned_split(cfg: DictConfig) -> None:
+    """``plan.neighbours`` no more than the train interactions of the action with the fewest, as
+    the simulation will draw the actions (``aff.sim.dataset.shard_plan``; interaction ids
+    ``shard * interactions_per_shard + index``) and the split will take them
+    (``aff.perception.split``). The plan job checks the same on the data it reads; this tells at
+    ``snakemake -n``, before the simulation. The workflow calls it, not every job: it imports the
+    simulator's modules (0.2 s)."""
+    model, _ = _read_by_schema(cfg)
+    if model.dataset is not None or not set(schema.LOCAL_MODELS) & set(model.plan.models):
+        return
+    import numpy as np
+
+    from aff.perception.split import split_labels
+    from aff.sim.dataset import shard_plan
+
+    sim, n = model.sim, model.sim.interactions_per_shard
+    actions, objects = [], []
+    for shard in range(sim.n_shards):
+        shard_actions, shard_objects = shard_plan(model.seed, shard, n, list(sim.actions), list(sim.objects))
+        actions += shard_actions
+        objects += shard_objects
+    ids = np.arange(sim.n_shards * n, dtype=np.int64)
+    split = split_labels(ids, np.array(actions), np.array(objects), model.perception.test_fraction, model.seed)
+    train = np.array(actions)[split == "train"]
+    fewest = min(int((train == a).sum()) for a in sim.actions)
+    require(model.plan.neighbours <= fewest, "plan.neighbours", model.plan.neighbours,
+            f"at most {fewest}, the train interactions of the action with the fewest (the models "
+            f"{sorted(set(schema.LOCAL_MODELS) & set(model.plan.models))} take the nearest neighbours of the same action)")
 
 
 # Franka Emika's datasheet: the Panda reaches 855 mm from its base axis at full stretch; a spawn

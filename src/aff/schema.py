@@ -59,6 +59,8 @@ GoalKind = Literal["left", "right", "farther", "lifted", "gone"]
 GOAL_KINDS: tuple[str, ...] = get_args(GoalKind)
 PlanModel = Literal["paper", "conditioned", "local", "particles", "boosted"]
 PLAN_MODELS: tuple[str, ...] = get_args(PlanModel)
+# the plan models that count the `plan.neighbours` nearest train interactions of the same action
+LOCAL_MODELS: tuple[str, ...] = ("local", "particles", "boosted")
 # the plan models whose branches include the `plan.particles` nearest neighbours' own effects
 PARTICLE_MODELS: tuple[str, ...] = ("particles", "boosted")
 

@@ -50,7 +50,8 @@ def _runs():
         out = []
         for label, seed, run_overrides in members:
             # every override, wildcards too (a study's runs were checked already: the cache answers)
-            aff.config.validate(aff.config.composed(EXPERIMENT, tuple(run_overrides)))
+            full = aff.config.validate(aff.config.composed(EXPERIMENT, tuple(run_overrides)))
+            aff.config.check_planned_split(full)  # the plan job's neighbours, before the simulation
             run = variants.resolve(EXPERIMENT, run_overrides)
             # the keys that name its folders, and where it logs: its inputs depend on tracking.enabled
             cfg = aff.config.validate(aff.config.composed(EXPERIMENT, (*variants.folder_overrides(run_overrides),

@@ -44,7 +44,7 @@ from aff.plan.model import (
     rest_ceiling,
     seen_extent,
 )
-from aff.schema import PARTICLE_MODELS, PLAN_MODELS
+from aff.schema import LOCAL_MODELS, PARTICLE_MODELS, PLAN_MODELS
 
 SVM_BASELINE = "effect_from_object_action"
 
@@ -146,8 +146,8 @@ class LearnedPoint:
         # views change only the rows whose object vanished, which seen_extent leaves out)
         init = self.starts()[train]
         final = init + df.loc[train, [f"effect_{n}" for n in names]].to_numpy(dtype=np.float64)
-        if model in ("local", "particles", "boosted"):
-            # how many train rows an action has is the data's, so this is checked here, not at snakemake -n
+        if model in LOCAL_MODELS:
+            # on the data read; the workflow checks the simulation's plan at snakemake -n (check_planned_split)
             fewest = int(np.bincount(train_actions, minlength=len(self.actions)).min())
             require(plan.neighbours <= fewest, "plan.neighbours", plan.neighbours,
                     f"at most {fewest}, the train interactions of the action with the fewest (the {model} "
