@@ -145,23 +145,30 @@ def test_standardized_object_kmeans_and_its_fast_predict():
         np.testing.assert_array_equal(nearest_centre(model)(z), model.predict(z))
 
 
-@pytest.fixture(scope="module")
-def ablated(tmp_path_factory):
-    """Learning on the shape set, visibility-only vanished effects, standardised PCA space."""
+def _learned_point(root: Path, overrides: list[str], features: pd.DataFrame):
+    """(cfg, paths) of the smoke config with ``overrides``, its point (4, 3) learned on ``features``
+    by the pipeline's own stages (no autoencoder: a PCA space)."""
     from aff.learn.stages import learn_effects, learn_point, learn_svms
 
-    root = tmp_path_factory.mktemp("inputs")
-    cfg = compose("smoke", [f"paths.results={root}", "inputs.object_set=shape", "inputs.vanished_effect=visibility_only",
-                            "cluster.space=pca", "cluster.standardize=true", "cluster.object_k=4", "cluster.n_init=2",
-                            "svm.max_train_rows=100"])
+    cfg = compose("smoke", [f"paths.results={root}", "cluster.space=pca", "cluster.object_k=4", "cluster.n_init=2",
+                            "svm.max_train_rows=100", *overrides])
     exp = ExperimentPaths.from_config(cfg)
     exp.features.parent.mkdir(parents=True)
-    synth.synthetic_features(300, seed=2).to_parquet(exp.features)
+    features.to_parquet(exp.features)
     learn_effects(exp.features, exp.effects_dir, cfg.cluster, inputs=cfg.inputs)
     learn_svms(exp.features, exp.effects_dir, exp.svm_dir, cfg.svm, inputs=cfg.inputs)
     learn_point(exp.features, exp.effects_dir, None, exp.point(4, 3).dir, inputs=cfg.inputs, cluster=cfg.cluster,
                 bottleneck=3, bn=cfg.bn, svm=cfg.svm, record="")
     return cfg, exp
+
+
+@pytest.fixture(scope="module")
+def ablated(tmp_path_factory):
+    """Learning on the shape set, visibility-only vanished effects, standardised PCA space."""
+    return _learned_point(tmp_path_factory.mktemp("inputs"), ["inputs.object_set=shape",
+                                                               "inputs.vanished_effect=visibility_only",
+                                                               "cluster.standardize=true"],
+                          synth.synthetic_features(300, seed=2))
 
 
 def test_saved_models_keep_object_set_and_standardize(ablated):
@@ -220,19 +227,9 @@ def test_more_neighbours_than_an_action_has_train_rows_name_the_key(ablated):
 @pytest.fixture(scope="module")
 def without_push_forward(tmp_path_factory):
     """A point learned on data of a robot that cannot push forward (sim.actions without it)."""
-    from aff.learn.stages import learn_effects, learn_point, learn_svms
-
-    cfg = compose("smoke", [f"paths.results={tmp_path_factory.mktemp('actions')}", "cluster.space=pca",
-                            "cluster.object_k=4", "cluster.n_init=2", "svm.max_train_rows=100"])
-    exp = ExperimentPaths.from_config(cfg)
-    exp.features.parent.mkdir(parents=True)
     features = synth.synthetic_features(400, seed=3)
-    features[features["action"] != "push_forward"].reset_index(drop=True).to_parquet(exp.features)
-    learn_effects(exp.features, exp.effects_dir, cfg.cluster, inputs=cfg.inputs)
-    learn_svms(exp.features, exp.effects_dir, exp.svm_dir, cfg.svm, inputs=cfg.inputs)
-    learn_point(exp.features, exp.effects_dir, None, exp.point(4, 3).dir, inputs=cfg.inputs, cluster=cfg.cluster,
-                bottleneck=3, bn=cfg.bn, svm=cfg.svm, record="")
-    return cfg, exp
+    return _learned_point(tmp_path_factory.mktemp("actions"), [],
+                          features[features["action"] != "push_forward"].reset_index(drop=True))
 
 
 def test_the_planners_models_act_only_as_the_robot_can(without_push_forward):
