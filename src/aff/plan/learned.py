@@ -92,7 +92,7 @@ class LearnedPoint:
     categorize: Callable[[np.ndarray], np.ndarray]
     svm_predict: Callable[[np.ndarray, np.ndarray], np.ndarray]  # (states, indices into ACTIONS)
     object_k: int
-    actions: tuple[str, ...]  # what the robot can do, in ACTIONS order (aff.data.shards.repertoire)
+    actions: tuple[str, ...]  # what the robot can do, in ACTIONS order (aff.plan.actions.repertoire)
 
     def starts(self) -> np.ndarray:
         """Every row's start state (its init features in the layout's order), as the models see them."""
@@ -116,9 +116,9 @@ class LearnedPoint:
         train_effects = df.loc[train, effect_columns(df)].to_numpy(dtype=np.float64)
         train_labels = self.effect_labels[train]
         # the models' action axis is the robot's actions; the network's and the SVM's are ACTIONS
-        states = np.array([ACTIONS.index(a) for a in self.actions])
+        action_states = np.array([ACTIONS.index(a) for a in self.actions])
         position = np.full(len(ACTIONS), -1)
-        position[states] = np.arange(len(states))
+        position[action_states] = np.arange(len(action_states))
         train_actions = position[action_index(df)[train]]
         if (train_actions < 0).any():
             raise ValueError(f"train interactions of actions outside sim.actions {list(self.actions)}: the features "
@@ -136,8 +136,8 @@ class LearnedPoint:
                                           len(self.actions), n_effects, plan.min_branch_count)
         keep = model != "paper"
         network_model = NetworkModel.from_network(self.network, self.object_k, self.categorize, effects, self.actions,
-                                                  keep, states)
-        svm_model = DeterministicModel(lambda s, a: self.svm_predict(s, states[a]), effects, self.actions,
+                                                  keep, action_states)
+        svm_model = DeterministicModel(lambda s, a: self.svm_predict(s, action_states[a]), effects, self.actions,
                                        self.categorize, keep)
         if model == "paper":
             return LearnedModels(network=self.network, network_model=Memoized(network_model),

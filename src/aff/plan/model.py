@@ -163,11 +163,11 @@ class NetworkModel:
 
     @classmethod
     def from_network(cls, network, n_objects: int, categorize, effects, actions,
-                     keep_category: bool = False, states: np.ndarray | None = None) -> "NetworkModel":
-        """Tabulate ``network.query("effect", {"object": o, "action": a})`` for all o, a; ``states``
-        are the network's action states of ``actions`` (0, 1, ... by default)."""
-        states = np.arange(len(actions)) if states is None else np.asarray(states)
-        table = effect_table(network, n_objects, int(states.max()) + 1)[:, states]
+                     keep_category: bool = False, action_states: np.ndarray | None = None) -> "NetworkModel":
+        """Tabulate ``network.query("effect", {"object": o, "action": a})`` for all o, a;
+        ``action_states`` are the network's states of ``actions`` (0, 1, ... by default)."""
+        action_states = np.arange(len(actions)) if action_states is None else np.asarray(action_states)
+        table = effect_table(network, n_objects, int(action_states.max()) + 1)[:, action_states]
         return cls(table, categorize, effects, tuple(actions), keep_category)
 
     def given(self, origin: np.ndarray, start: np.ndarray) -> "NetworkModel":

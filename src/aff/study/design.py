@@ -158,7 +158,8 @@ def _check_distinct(name: str, study: Study, variant: str, seed: int, cfg, made_
     raise aff_config.ConfigError(
         f"study {name}: variant {variant}", extra,
         f"overrides that change what its runs learn or evaluate; these change nothing its comparison reads, so its "
-        f"runs are those of variant {other_variant!r} (seed {seed})"
+        f"runs are those of variant {other_variant!r} (seed {seed}"
+        + (f" is its seed {other_seed}" if other_seed != seed else "") + ")"
         + (f"; every variant has the command line's overrides {list(overrides)} too" if overrides else ""))
 
 
