@@ -263,6 +263,13 @@ def test_ablations_that_choose_the_same_group_are_refused(choice, clash):
     assert err.value.key == "ablation"
 
 
+def test_an_unknown_ablation_in_a_list_is_named_with_the_options():
+    """Before, Hydra said only "Could not load 'ablation/pcaa'" (for one name it lists them)."""
+    with pytest.raises(ConfigError, match=r"'ablation' = \['pca', 'pcaa'\]: expected names of conf/ablation/: "
+                                          r"\[.*'no_shape'.*\] \(not \['pcaa'\]\)"):
+        compose("smoke", ["ablation=[pca,pcaa]"])
+
+
 def test_ablations_of_different_groups_combine():
     cfg = validate(compose("smoke", ["ablation=[shape,mle]"]))
     assert (cfg.inputs.object_set, cfg.bn.estimator) == ("shape", "mle")

@@ -374,11 +374,12 @@ def test_a_table_of_one_action_is_refused(salvi):
         importer.build(dataset, 0)
 
 
-def test_a_categorical_node_over_averaged_views_is_refused(icub):
-    dataset, _ = contract("icub_hand_posture", icub, "dataset.nodes.object.method=categorical", "~dataset.nodes.object.k",
-                          "dataset.descriptors.object.columns=[nu11]")
-    with pytest.raises(DatasetError, match=r"cannot be averaged over views; set dataset.descriptors\[object\].views"):
-        importer.build(dataset, 0)
+def test_a_categorical_node_over_averaged_views_is_refused_before_the_import(icub):
+    """Before, the import job refused it, after reading every file; the contract alone says it."""
+    with pytest.raises(aff.config.ConfigError, match=r"'dataset.descriptors\[object\].views' = 'mean': expected rows: a "
+                                                     r"categorical descriptor cannot be averaged over views"):
+        contract("icub_hand_posture", icub, "dataset.nodes.object.method=categorical", "~dataset.nodes.object.k",
+                 "dataset.descriptors.object.columns=[nu11]")
 
 
 @pytest.mark.parametrize("override, key, expected", [

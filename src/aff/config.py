@@ -198,7 +198,10 @@ def check_ablations(overrides: Iterable[str]) -> None:
     for override in OverridesParser.create().parse_overrides(chosen_ablations):
         names = override.value()
         if not isinstance(names, list):
-            continue
+            continue  # one name: Hydra's error for an unknown one lists the options
+        known = sorted(p.stem for p in (CONF_DIR / "ablation").glob("*.yaml"))
+        unknown = [n for n in names if n not in known]
+        require(not unknown, "ablation", names, f"names of conf/ablation/: {known} (not {unknown})")
         chosen: dict[str, str] = {}
         for name in names:
             for group in _ablation_groups(name):
@@ -587,6 +590,10 @@ def check_dataset(d: schema.Dataset) -> None:
             n_columns = len(node.columns)
         if node.method == "categorical":
             require(n_columns == 1, f"{key}.method", node.method, "one column for a categorical node")
+            group = d.descriptors.get(name)
+            if group is not None and group.table is not None:  # its table's rows are the views of an entity
+                require(group.views == "rows", f"dataset.descriptors[{name}].views", group.views,
+                        "rows: a categorical descriptor cannot be averaged over views")
         if node.method == "pca_bins":
             require(node.components <= n_columns, f"{key}.components", node.components,
                     f"at most the node's {n_columns} columns")

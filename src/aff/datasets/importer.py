@@ -104,11 +104,7 @@ def _descriptor_rows(dataset: Mapping, name: str, tables: Mapping[str, pd.DataFr
                                                  f"{spec['key']!r}); the descriptor group {name!r} needs one for every "
                                                  "trial", column=group["entity"], line=line_of(trials, row))
     columns = [descriptor_column(name, c) for c in group["columns"]]
-    if group["views"] == "mean":
-        kept_text = [c for c in columns if c in text]
-        if kept_text:
-            raise DatasetError(path, f"a categorical descriptor cannot be averaged over views; set "
-                                     f"dataset.descriptors[{name}].views: rows", column=kept_text[0].split(".", 1)[1])
+    if group["views"] == "mean":  # of numbers only: the configuration refuses a categorical group's mean
         return out.groupby("entity", sort=False)[columns].mean().reset_index().assign(view=0)
     return out.assign(view=out.groupby("entity", sort=False).cumcount())
 
