@@ -467,24 +467,30 @@ def check_planned_split(cfg: DictConfig) -> None:
     model, _ = _read_by_schema(cfg)
     if model.dataset is not None or not set(schema.LOCAL_MODELS) & set(model.plan.models):
         return
+    sim = model.sim
+    fewest = _fewest_train_rows(model.seed, sim.n_shards, sim.interactions_per_shard, tuple(sim.actions),
+                                tuple(sim.objects), model.perception.test_fraction)
+    require(model.plan.neighbours <= fewest, "plan.neighbours", model.plan.neighbours,
+            f"at most {fewest}, the train interactions of the action with the fewest (the models "
+            f"{sorted(set(schema.LOCAL_MODELS) & set(model.plan.models))} take the nearest neighbours of the same action)")
+
+
+@functools.lru_cache(maxsize=16)
+def _fewest_train_rows(seed: int, n_shards: int, per_shard: int, actions: tuple[str, ...], objects: tuple[str, ...],
+                       test_fraction: float) -> int:
+    """The train interactions of the action with the fewest, from the simulation's plan; once per
+    data set (a study's runs share it: 0.2 s each at paper scale)."""
     import numpy as np
 
     from aff.perception.split import split_labels
     from aff.sim.dataset import shard_plan
 
-    sim, n = model.sim, model.sim.interactions_per_shard
-    actions, objects = [], []
-    for shard in range(sim.n_shards):
-        shard_actions, shard_objects = shard_plan(model.seed, shard, n, list(sim.actions), list(sim.objects))
-        actions += shard_actions
-        objects += shard_objects
-    ids = np.arange(sim.n_shards * n, dtype=np.int64)
-    split = split_labels(ids, np.array(actions), np.array(objects), model.perception.test_fraction, model.seed)
-    train = np.array(actions)[split == "train"]
-    fewest = min(int((train == a).sum()) for a in sim.actions)
-    require(model.plan.neighbours <= fewest, "plan.neighbours", model.plan.neighbours,
-            f"at most {fewest}, the train interactions of the action with the fewest (the models "
-            f"{sorted(set(schema.LOCAL_MODELS) & set(model.plan.models))} take the nearest neighbours of the same action)")
+    drawn = [shard_plan(seed, shard, per_shard, list(actions), list(objects)) for shard in range(n_shards)]
+    shard_actions = np.array([a for plan_actions, _ in drawn for a in plan_actions])
+    shard_objects = np.array([o for _, plan_objects in drawn for o in plan_objects])
+    ids = np.arange(n_shards * per_shard, dtype=np.int64)
+    train = shard_actions[split_labels(ids, shard_actions, shard_objects, test_fraction, seed) == "train"]
+    return min(int((train == a).sum()) for a in actions)
 
 
 # Franka Emika's datasheet: the Panda reaches 855 mm from its base axis at full stretch; a spawn
