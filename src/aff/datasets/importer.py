@@ -3,10 +3,11 @@
 Bad input is refused with the file, column and line (``DatasetError``), before anything is
 written: a column the contract names but the file lacks, an action the contract does not declare,
 a value that is no number where a node needs numbers, a missing value where a categorical node
-needs a state or a group column a group, a file that is not UTF-8 (``aff.datasets.files``), an entity of the trial table that no row of its descriptor table describes, a node
-or an action column that holds one value only (a binned node all in one bin), a group column that
-leaves fewer groups than folds, more joint states than the network can answer from
-(``aff.datasets.states.check_before_folds``).
+needs a state or a group column a group, a file that is not UTF-8 (``aff.datasets.files``), an
+entity of the trial table that no row of its descriptor table describes, a node or an action
+column that holds one value only (a binned node all in one bin), a group column that leaves fewer
+groups than folds, more joint states than the network can answer from
+(``aff.datasets.states.check_joint_states``).
 """
 
 from __future__ import annotations
@@ -110,9 +111,11 @@ def _descriptor_rows(dataset: Mapping, name: str, tables: Mapping[str, pd.DataFr
 
 
 def _check_states(frame: pd.DataFrame, dataset: Mapping, tables: Mapping[str, pd.DataFrame]) -> None:
-    """Every node, the action too, takes two values at least: a node of one state has nothing to
-    learn, and the structure searches' independence tests cannot judge it (pgmpy's PC made such
-    a node a neighbour of every other)."""
+    """Every node, the action too, takes two values at least, and a binned node two bins: a node
+    of one state has nothing to learn, and the structure searches' independence tests cannot
+    judge it (pgmpy's PC made such a node a neighbour of every other)."""
+    from aff.datasets.states import NodeStates  # it imports this module
+
     trials = tables[dataset["trials"]["file"]]
     actions = frame["action"].unique()
     if len(actions) < 2:
@@ -120,17 +123,22 @@ def _check_states(frame: pd.DataFrame, dataset: Mapping, tables: Mapping[str, pd
                                                  f"two actions at least (dataset.action.values is "
                                                  f"{list(dataset['action']['values'])})",
                            column=dataset["action"]["column"])
-    for node in dataset["nodes"]:
+    for node, spec in dataset["nodes"].items():
         columns = node_columns(dataset, node)
+        group = dataset["descriptors"].get(node)
+        path = (tables[group["table"]["file"]] if group and group["table"] else trials).attrs["path"]
         values = frame[columns].drop_duplicates()
         if len(values) < 2:
-            group = dataset["descriptors"].get(node)
-            table = tables[group["table"]["file"]] if group and group["table"] else trials
-            source = group["columns"] if group else [dataset["effects"][c] for c in dataset["nodes"][node]["columns"]]
-            raise DatasetError(table.attrs["path"], f"every row gives node {node!r} the same value "
-                                                    f"{values.iloc[0].tolist()}: one state, nothing to learn; "
-                                                    "a node needs two values at least",
+            source = group["columns"] if group else [dataset["effects"][c] for c in spec["columns"]]
+            raise DatasetError(path, f"every row gives node {node!r} the same value {values.iloc[0].tolist()}: one "
+                                     "state, nothing to learn; a node needs two values at least",
                                column=",".join(map(str, source)))
+        if spec["method"] == "bins":  # its states are known before any fold: the bins its rows fall in
+            used = np.unique(NodeStates(node, spec, columns).fit(frame, frame).transform(frame))
+            if len(used) < 2:
+                raise DatasetError(path, f"every row falls in one bin of node {node!r} ({list(spec['edges'])}): one "
+                                         f"state, nothing to learn; expected edges inside the values "
+                                         f"(dataset.nodes[{node}].edges)", column=",".join(c.split(".", 1)[1] for c in columns))
 
 
 def build(dataset: Mapping, seed: int) -> pd.DataFrame:
@@ -189,9 +197,9 @@ def build(dataset: Mapping, seed: int) -> pd.DataFrame:
     frame = frame.drop(columns=views)
 
     _check_states(frame, dataset, tables)
-    from aff.datasets.states import check_before_folds  # it imports this module
+    from aff.datasets.states import check_joint_states  # it imports this module
 
-    check_before_folds(frame, dataset, path)
+    check_joint_states(frame, dataset, path)
     n_groups = frame["group"].nunique()
     if n_groups < dataset["folds"]:
         what = f"the group columns {list(dataset['group'])}" if dataset["group"] else "the trials"

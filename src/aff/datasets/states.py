@@ -122,24 +122,15 @@ def n_states(spec: Mapping, columns: Sequence[str], every_row: pd.DataFrame) -> 
     return (len(spec["edges"]) + 1) ** len(columns)
 
 
-def check_before_folds(frame: pd.DataFrame, dataset: Mapping, path) -> None:
-    """What the folds would find only after their fits, refused at the import (``DatasetError``
-    on ``path``, the trial table): a binned node whose rows all fall in one bin (one state, which
-    the structure searches cannot judge, as a column of one value), and more joint states of all
-    the nodes than the network's questions can be answered from (``MAX_JOINT_STATES``)."""
+def check_joint_states(frame: pd.DataFrame, dataset: Mapping, path) -> None:
+    """Refuse at the import (``DatasetError`` on ``path``, the trial table) what a fold would find
+    only after its structure searches: more joint states of all the nodes than the network's
+    questions can be answered from (``MAX_JOINT_STATES``)."""
     from aff.datasets.files import DatasetError
     from aff.learn.structure import MAX_JOINT_STATES
 
     counts = {"action": len(dataset["action"]["values"])}
-    for node, spec in dataset["nodes"].items():
-        columns = node_columns(dataset, node)
-        counts[node] = n_states(spec, columns, frame)
-        if spec["method"] == "bins":
-            used = np.unique(NodeStates(node, spec, columns).fit(frame, frame).transform(frame))
-            if len(used) < 2:
-                raise DatasetError(path, f"every row falls in one bin of node {node!r} ({list(spec['edges'])}): one "
-                                         "state, nothing to learn; expected edges inside the values "
-                                         f"(dataset.nodes[{node}].edges)", column=",".join(c.split(".", 1)[1] for c in columns))
+    counts.update({node: n_states(spec, node_columns(dataset, node), frame) for node, spec in dataset["nodes"].items()})
     joint = int(np.prod(list(counts.values()), dtype=object))
     if joint > MAX_JOINT_STATES:
         raise DatasetError(path, f"{joint} joint states of the nodes ({counts}), above the {MAX_JOINT_STATES} the "
