@@ -39,6 +39,11 @@ from aff.paths import ExperimentPaths
 ROOT = Path(__file__).resolve().parents[1]
 
 
+# each rule once (a structure's stage is a job of learn_structure), with its jobs' benchmark files
+RULES = tuple(dict.fromkeys(aff.config.rule_of(stage) for stage in aff.config.STAGES))
+PER_SHARD = ("simulate", "featurize")  # one job per shard: more jobs at more data, each the same size
+
+
 def full_jobs(cfg, stage: str) -> int:
     """The jobs ``stage`` has in a full run of ``cfg`` (its rule's wildcards: shards, the sweep
     grid, bottlenecks, structures)."""
@@ -52,8 +57,8 @@ def stage_jobs(experiment: str, overrides: list[str]) -> pd.DataFrame:
     exp = ExperimentPaths.of_run(variants.resolve(experiment, overrides))
     n_shards = aff.config.composed(experiment, tuple(overrides)).sim.n_shards
     rows = []
-    for stage, spec in aff.config.STAGES.items():
-        if "sim.shard" in spec["wildcards"]:  # the shards' folder holds those of every size: this size's own
+    for stage in RULES:
+        if stage in PER_SHARD:  # the shards' folder holds those of every size: this size's own
             files = [p for p in (exp.benchmark(stage, i) for i in range(n_shards)) if p.is_file()]
         else:
             bench = exp.benchmark(stage)
@@ -73,7 +78,7 @@ def growth_table(experiment: str, overrides: list[str], shards: list[int], at: f
             raise SystemExit(f"no benchmark files for sim.n_shards={n} with {overrides}: run the pipeline first")
         per_size[n] = jobs.groupby("stage").agg(jobs=("s", "size"), s=("s", "mean"), cpu_s=("cpu_s", "mean"))
     rows, missing = [], []
-    for stage in aff.config.STAGES:
+    for stage in RULES:
         sizes = [n for n in shards if stage in per_size[n].index]  # a stage whose outputs were linked in is not
         if len(sizes) < 2:
             missing += [stage] if sizes else []
@@ -90,7 +95,7 @@ def growth_table(experiment: str, overrides: list[str], shards: list[int], at: f
         slope, intercept = np.polyfit(x, cpu, 1)
         # a per-shard stage has more jobs at more data, each the same size; any other stage the
         # full sweep's jobs, each growing as fitted
-        per_shard = stage in ("simulate", "featurize")
+        per_shard = stage in PER_SHARD
         row["jobs(full)@1x"] = full_jobs(full_cfg, stage)
         # a fit that falls with the data is the runs' noise on a cost that does not grow: its mean
         row[f"cpu/job@{at:g}x"] = float(np.mean(cpu)) if per_shard or slope <= 0 else intercept + slope * at

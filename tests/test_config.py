@@ -336,11 +336,30 @@ def test_a_stage_hash_covers_what_the_stage_reads_and_nothing_else():
     assert changed("perception.median_size=3") == {"featurize", "oracle", "plan"}
     # the factored network's keys are no trigger of the sweep's network, nor its estimator's of the nodes
     # (an imported dataset's folds learn structures with the bn keys too)
-    assert changed("bn.search.score=k2", "bn.search.black_list=[[dx,dy]]") == {"learn_structure", "dataset_fold"}
+    structures = {f"learn_structure/{name}" for name in ("fixed", "hill_climb", "pc")}
+    assert changed("bn.search.black_list=[[dx,dy]]") == structures | {"dataset_fold"}  # every structure honours it
+    # a search's own settings rerun that structure alone (a dataset's fold learns all of them)
+    assert changed("bn.search.score=k2", "bn.search.max_indegree=2") == {"learn_structure/hill_climb", "dataset_fold"}
+    assert changed("bn.search.significance=0.05", "bn.search.max_cond_vars=2") == {"learn_structure/pc",
+                                                                                  "dataset_fold"}
     assert changed("bn.nodes.shape_k=6") == {"factor_nodes"}
     assert changed("bn.structure=pc") == set()  # a wildcard of its jobs
     assert changed("bn.structures=[fixed,pc]") == {"compare_structures", "summarize", "dataset_fold"}  # the report links their DAGs
-    assert changed("bn.equivalent_sample_size=2") == {"learn_point", "learn_structure", "dataset_fold"}
+    assert changed("bn.equivalent_sample_size=2") == {"learn_point", "dataset_fold"} | structures
+
+
+def test_each_structure_reads_the_knowledge_and_its_own_search_keys():
+    search = {f"bn.search.{key}" for key in schema.StructureSearch.model_fields}
+    assert set(aff.config.STRUCTURE_SEARCH_KEYS) == set(schema.STRUCTURES)
+    assert set().union(*aff.config.STRUCTURE_SEARCH_KEYS.values()) == search  # no key read by none
+    knowledge = {"bn.search.white_list", "bn.search.black_list", "bn.search.order"}
+    assert set(aff.config.STRUCTURE_SEARCH_KEYS["fixed"]) == knowledge
+    # a job's provenance (its MLflow params) records only what its structure read
+    cfg = validate(compose("smoke"))
+    pc = aff.config.provenance(cfg, "learn_structure/pc")["covers"]
+    assert "bn.search.significance" in pc and "bn.search.score" not in pc
+    assert aff.config.job_stage("learn_structure", validate(compose("smoke", ["bn.structure=pc"]))) == "learn_structure/pc"
+    assert aff.config.rule_of("learn_structure/pc") == "learn_structure"
 
 
 def test_a_dataset_stage_hash_covers_its_contract():

@@ -264,7 +264,8 @@ EVERYTHING = {"simulate": 2, "scene_figure": 1, "featurize": 2, "gather_features
                              "summarize": 1, "all": 1}),
     (["plan.episodes=2"], {"oracle": 1, "plan": 1, "summarize": 1, "all": 1}),
     (["plan.models=[conditioned]"], {"plan": 1, "summarize": 1, "all": 1}),  # the oracle needs no model
-    (["bn.search.score=k2"], {"learn_structure": 3, "compare_structures": 1, "summarize": 1, "all": 1}),  # the sweep's network stays
+    # the sweep's network stays, and the fixed graph and pc are the base run's
+    (["bn.search.score=k2"], {"learn_structure": 1, "compare_structures": 1, "summarize": 1, "all": 1}),
     # a featurizer key: one featurize job per shard and everything after them; the oracle and the
     # planner perceive with it too. The split's key: the gather, not the shards' features
     (["perception.median_size=3"], {k: v for k, v in EVERYTHING.items() if k not in ("simulate", "scene_figure")}),

@@ -30,7 +30,10 @@ def moved(*overrides):
     (("plan.episodes=10",), {"oracle", "plan", "summarize"}),
     (("plan.models=[conditioned]",), {"plan", "summarize"}),  # the oracle needs no model
     (("eval.curve_points=11",), {"evaluate_point", "summarize"}),
-    (("bn.search.score=k2",), {"learn_structure", "compare_structures", "summarize"}),  # the sweep's network stays
+    # the sweep's network stays, and so do the structures that do not search by score
+    (("bn.search.score=k2",), {"learn_structure/hill_climb", "compare_structures", "summarize"}),
+    (("bn.search.order=[]",), {"learn_structure/fixed", "learn_structure/hill_climb", "learn_structure/pc",
+                               "compare_structures", "summarize"}),
     (("bn.structure=pc",), set()),  # a job's wildcard
     (("ablation=shape",), {"learn_autoencoder", "learn_svm", "learn_point", "evaluate_point", "plan", "summarize"}),
     (("ablation=no_shape",), {"learn_effects", "learn_svm", "learn_point", "evaluate_point", "plan", "summarize"}),

@@ -26,6 +26,7 @@ from pydantic import ValidationError
 from aff import schema
 from aff.data.features import feature_names
 from aff.learn.nodes import FACTORED_NODES
+from aff.paths import structure_stage
 from aff.perception.split import n_test_rows
 from aff.plan.actions import MATCHING_ACTION
 
@@ -53,6 +54,30 @@ FEATURIZER_KEYS = tuple(key for key in (f"perception.{name}" for name in schema.
 # reads, so more shards simulate only the new ones.
 SCENE_KEYS = tuple(f"sim.{name}" for name in schema.Sim.model_fields if name not in ("n_shards", "interactions_per_shard"))
 SHARD_KEYS = (*SCENE_KEYS, "sim.interactions_per_shard")
+
+# What one structure's job reads of bn.search: every structure honours the knowledge (the white
+# list, the black list and the order), and a search reads its own settings alone. So each
+# structure is a stage of its own, ``learn_structure/<name>`` of the rule learn_structure: a
+# change of the hill climber's score reruns hill_climb alone, and a variant of it learns
+# hill_climb in its own folder and shares the fixed graph and pc with the experiment's run.
+_KNOWLEDGE_KEYS = ("bn.search.white_list", "bn.search.black_list", "bn.search.order")
+STRUCTURE_SEARCH_KEYS = {
+    "fixed": _KNOWLEDGE_KEYS,
+    "hill_climb": ("bn.search.score", "bn.search.max_indegree", *_KNOWLEDGE_KEYS),
+    "pc": ("bn.search.significance", "bn.search.max_cond_vars", *_KNOWLEDGE_KEYS),
+}
+
+
+def rule_of(stage: str) -> str:
+    """The rule, and app (``aff.apps.<rule>``), whose jobs ``stage`` names: ``learn_structure``
+    for a structure's stage, else the stage itself."""
+    return stage.split("/", 1)[0]
+
+
+def job_stage(rule: str, cfg: DictConfig) -> str:
+    """The stage of a job of ``rule`` run with ``cfg``: its structure's stage for learn_structure."""
+    return structure_stage(cfg.bn.structure) if rule == "learn_structure" else rule
+
 
 # Keys each stage reads from the configuration (a section or a dotted key; ``*`` stands for
 # every entry of a mapping, as in ``dataset.nodes.*.method``). ``wildcards``
@@ -87,9 +112,12 @@ STAGES: dict[str, dict[str, tuple[str, ...]]] = {
                   "upstream": ("evaluate_point", "plan", "compare_structures")},
     "factor_nodes": {"reads": ("bn.nodes", "cluster.n_init", "cluster.max_iter", "cluster.seed"), "wildcards": (),
                      "upstream": ("gather_features",)},
-    "learn_structure": {"reads": ("bn.structure", "bn.search", *NETWORK_KEYS, "tracking"),
-                        "wildcards": ("bn.structure",), "upstream": ("factor_nodes",)},
-    "compare_structures": {"reads": ("bn.structures",), "wildcards": (), "upstream": ("learn_structure",)},
+    # one stage per structure (``structure_stage``): each reads only its own search's keys
+    **{structure_stage(name): {"reads": (*keys, *NETWORK_KEYS, "tracking"), "wildcards": ("bn.structure",),
+                               "upstream": ("factor_nodes",)}
+       for name, keys in STRUCTURE_SEARCH_KEYS.items()},
+    "compare_structures": {"reads": ("bn.structures",), "wildcards": (),
+                           "upstream": tuple(structure_stage(name) for name in STRUCTURE_SEARCH_KEYS)},
     # an imported dataset (aff.datasets): its canonical table with the folds (which reads each
     # node's method and columns too: a categorical node's columns are kept as text, every other
     # node's must be numbers; how the others are made discrete is the folds'), each fold's

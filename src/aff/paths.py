@@ -76,6 +76,14 @@ STRUCTURE_FILES = {  # file -> what it holds (the report's captions say more)
 }
 STRUCTURE_COMPARISON = "comparison.csv"
 STRUCTURE_REPORT = "structure.md"  # written last by compare_structures
+
+
+def structure_stage(name: Any) -> str:
+    """The stage of structure ``name``'s job (of the rule ``learn_structure``; ``aff.config.STAGES``):
+    each structure reads its own keys, and so has its own folder in a variant."""
+    return f"learn_structure/{name}"
+
+
 # An imported dataset (aff.datasets): its canonical table, one folder per cross-validation fold,
 # the summary over the folds.
 TRIALS = "trials.parquet"
@@ -264,7 +272,7 @@ class ExperimentPaths:
 
     def structure_dir(self, name: Any) -> Path:
         """One structure's folder (``bn.structure``): STRUCTURE_FILES."""
-        return self.root("learn_structure") / STRUCTURE_DIR / str(name)
+        return self.root(structure_stage(name)) / STRUCTURE_DIR / str(name)
 
     def structure_files(self, name: Any) -> list[Path]:
         return [self.structure_dir(name) / f for f in STRUCTURE_FILES]

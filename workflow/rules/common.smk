@@ -179,13 +179,24 @@ def preflight():
         raise WorkflowError(f"not started: {exc}") from None
 
 
-def roots(stage):
-    """The {root} wildcard of a stage's rule: exactly the folders this invocation's runs write."""
-    return "|".join(re.escape(r) for r in OWNERS[stage])
+def roots(*stages):
+    """The {root} wildcard of a rule: exactly the folders this invocation's runs write ``stages`` into
+    (the rule's stage, or each of its jobs' own: ``structure_job``)."""
+    return "|".join(sorted({re.escape(r) for stage in stages for r in OWNERS[stage]}))
+
+
+def job_stage(stage, wildcards):
+    """The stage of one job of a rule: ``stage``, or ``stage(wildcards)`` where each job is a stage of its own."""
+    return stage(wildcards) if callable(stage) else stage
+
+
+def structure_job(wildcards):
+    """The stage of a learn_structure job: its structure's (aff.config.STAGES), which reads that search's keys alone."""
+    return paths.structure_stage(wildcards.structure)
 
 
 def owner(stage, wildcards):
-    return OWNERS[stage][wildcards.root]
+    return OWNERS[job_stage(stage, wildcards)][wildcards.root]
 
 
 def from_owner(stage, pick):
@@ -198,12 +209,12 @@ def trigger(stage):
     reads (aff.config.STAGES), less runtime knobs and the keys its wildcards carry, and one of
     the code its app runs (aff.code: Snakemake's own code trigger sees only the command). A stage
     that logs adds the store it logs to (``logged_to``)."""
-    logs = "tracking" in aff.config.STAGES[stage]["reads"]
-
     def value(wildcards):
-        cfg = owner(stage, wildcards).cfg
+        this = job_stage(stage, wildcards)
+        cfg = owner(this, wildcards).cfg
+        logs = "tracking" in aff.config.STAGES[this]["reads"]
         store = [logged_to(cfg)] if logs and cfg.tracking.enabled else []
-        return "-".join([aff.config.stage_hash(cfg, stage), aff.code.code_hash(stage), *store])
+        return "-".join([aff.config.stage_hash(cfg, this), aff.code.code_hash(aff.config.rule_of(this)), *store])
 
     return value
 
@@ -228,13 +239,13 @@ def overrides(stage):
     """The job's Hydra overrides: the experiment, the overrides that name its folder and, for a
     stage that logs to MLflow, those that say where (``tracking=server``, ``tracking.uri=...``:
     they name no folder, and its job must log where this invocation's rerun trigger says)."""
-    logs = "tracking" in aff.config.STAGES[stage]["reads"]
-
     def args(wildcards):
-        run = owner(stage, wildcards).run
+        this = job_stage(stage, wildcards)
+        run = owner(this, wildcards).run
+        logs = "tracking" in aff.config.STAGES[this]["reads"]
         return " ".join(shlex.quote(a) for a in [f"experiment={EXPERIMENT}", *FOLDER_KEYS,
                                                  *(TRACKING_KEYS if logs else ()),
-                                                 *run.stage_overrides.get(stage, ())])
+                                                 *run.stage_overrides.get(this, ())])
     return args
 
 
@@ -389,7 +400,7 @@ def slurm_nice(stage):
 
 
 def structure_inputs(wildcards):
-    o = owner("learn_structure", wildcards)
+    o = owner(structure_job, wildcards)
     return [o.paths.nodes, o.paths.node_states, *([o.paths.store] if o.cfg.tracking.enabled else [])]
 
 

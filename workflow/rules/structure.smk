@@ -34,14 +34,14 @@ rule learn_structure:
     output:
         for_report(PAT.structure_files("{structure}"), STRUCTURE_REPORT, lambda w: {"structure": w.structure}),
     params:
-        cfg=trigger("learn_structure"),
-        overrides=overrides("learn_structure"),
+        cfg=trigger(structure_job),
+        overrides=overrides(structure_job),
     log:
         PAT.log("learn_structure", "{structure}"),
     benchmark:
         PAT.benchmark("learn_structure", "{structure}")
     wildcard_constraints:
-        root=roots("learn_structure"),
+        root=roots(*(paths.structure_stage(name) for name in schema.STRUCTURES)),
         structure="|".join(schema.STRUCTURES),
     threads: 1
     resources:

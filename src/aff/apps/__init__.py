@@ -49,7 +49,7 @@ def stage_app(main: Main | None = None, *, uses_torch: bool = False, fixed_hash_
 
             aff.config.check_ablations(HydraConfig.get().overrides.task)
             aff.config.validate(cfg)
-            exp = run_paths(_stage_of(fn), cfg)
+            exp = run_paths(aff.config.job_stage(_stage_of(fn), cfg), cfg)
             if uses_torch:
                 set_torch_threads()
             fn(cfg, exp)

@@ -9,7 +9,7 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from aff import track
-from aff.paths import STRUCTURE_FILES, ExperimentPaths, point_name
+from aff.paths import STRUCTURE_FILES, ExperimentPaths, point_name, structure_stage
 
 
 def _mlflow_tables(tables: Mapping[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
@@ -59,6 +59,7 @@ def track_structure(cfg: DictConfig, exp: ExperimentPaths, name: str, metrics: M
     folder = exp.structure_dir(name)
     values = {k: v for k, v in metrics.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
     files = [(folder / f, "") for f in STRUCTURE_FILES if f != "metrics.json"]
-    return track.log_point(cfg.exp_name, f"structure/{name}", track.run_params(cfg, exp, "learn_structure"), values,
+    stage = structure_stage(name)
+    return track.log_point(cfg.exp_name, f"structure/{name}", track.run_params(cfg, exp, stage), values,
                            {"edges": edges}, files, uri=uri, artifact_location=artifacts, role="structure",
-                           variant=exp.variant("learn_structure"))
+                           variant=exp.variant(stage))
