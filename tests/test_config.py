@@ -373,7 +373,7 @@ def test_a_dataset_stage_hash_covers_its_contract():
     assert changed("dataset.nodes.hand.k=2") == {"dataset_fold"}  # the table keeps the node's columns as numbers
     assert changed("dataset.nodes.hand.method=categorical", "~dataset.nodes.hand.k") == {"import_dataset",
                                                                                          "dataset_fold"}
-    assert changed("dataset.nodes.effect_x.columns=[dy]") == {"import_dataset", "dataset_fold"}
+    assert changed("dataset.nodes.effect_x.columns=[dx,dy]") == {"import_dataset", "dataset_fold"}
     assert changed("dataset.folds=4") == {"import_dataset"}
     assert changed("dataset.effects.dx=[finalu,initu]") == {"import_dataset"}
     assert changed("++dataset.fold=1") == set()  # a wildcard of its jobs

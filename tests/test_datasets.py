@@ -390,6 +390,8 @@ def test_a_categorical_node_over_averaged_views_is_refused_before_the_import(icu
     ("dataset.nodes.hand.k=1", "dataset.nodes[hand].k", "a value >= 2"),
     ("++dataset.fold=5", "dataset.fold", "below dataset.folds = 5"),
     ("dataset.action.values=[push]", "dataset.action.values", "at least 2 item"),
+    # before, the import read it as numbers and refused a cell "not a number", though no node needs it
+    ("+dataset.effects.dz=[finalZ,initZ]", "dataset.effects[dz]", r"no node of \['effect_x', 'effect_y'\] names 'dz'"),
 ])
 def test_bad_contracts_are_refused_naming_the_key(icub, override, key, expected):
     with pytest.raises(aff.config.ConfigError, match=expected) as info:

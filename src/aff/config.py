@@ -633,6 +633,13 @@ def check_dataset(d: schema.Dataset) -> None:
                     f"at most the node's {n_columns} columns")
     require(any(n not in d.descriptors for n in d.nodes), "dataset.nodes", sorted(d.nodes),
             "at least one effect node (a node that is no descriptor group)")
+    # an effect column no node is made of is never learned from, and its cells would be refused
+    # as numbers at the import while no node says they must be
+    used = {c for name, node in d.nodes.items() if name not in d.descriptors for c in node.columns}
+    for name, source in d.effects.items():
+        require(name in used, f"dataset.effects[{name}]", source,
+                "an effect column that an effect node is made of (its dataset.nodes[<node>].columns); "
+                f"no node of {sorted(n for n in d.nodes if n not in d.descriptors)} names {name!r}")
     if d.fold is not None:
         require(d.fold < d.folds, "dataset.fold", d.fold, f"null or an integer below dataset.folds = {d.folds}")
 
