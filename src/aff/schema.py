@@ -463,13 +463,16 @@ class Plan(Section):
     visible_min: Annotated[float, Field(gt=0, le=1)] = 0.5
     """a state counts as "object visible" when its visibility feature is at least this"""
     depth: Annotated[int, Field(ge=1)] = 3
-    """longest plan searched, and the most actions an episode may execute"""
+    """longest plan searched, and the most actions an episode may execute. The oracle tries up to
+    every sequence of this many actions on each scene, so each level more multiplies its cost by
+    up to len(sim.actions) (the paper run's oracle took 72–121 s at 3)"""
     threshold: Probability = 0.15
     """search pruning: only (action, effect) branches with p(e | o, a) > threshold are expanded;
     `threshold` is used in the closed loop, `thresholds` for the search statistics"""
     thresholds: distinct_list(Probability) = [0.0, 0.15, 0.25, 0.33]
     search_states: Annotated[int, Field(ge=1)] = 200
-    """test-split start states per goal for the search statistics (no simulation)"""
+    """test-split start states per goal for the search statistics (no simulation): at most this
+    many, all the test rows where there are fewer (the table's ``states`` column says how many)"""
     episodes: Annotated[int, Field(ge=1)] = 50
     """closed-loop episodes per goal and policy, each on a fresh random scene"""
     replan: bool = True
