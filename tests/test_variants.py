@@ -75,6 +75,12 @@ def test_the_same_overrides_in_another_order_make_the_same_run():
     (["sim.actions=[push_left,lift]", "sim.actions=[ push_left, lift ]"], "sim.actions=[push_left,lift]"),
     (["+bn.nodes.extra=1.50", "+bn.nodes.extra=1.5"], "+bn.nodes.extra=1.5"),
     (["perception.flag=True", "perception.flag=true"], "perception.flag=true"),
+    # forcing a key every composition holds is setting it
+    (["++plan.episodes=10", "plan.episodes=10", "++plan.episodes=10.0"], "plan.episodes=10"),
+    (["++bn.search.score=k2", "bn.search.score=k2"], "bn.search.score=k2"),
+    # a contract's key is there only where its file sets it, a new node's key never
+    (["++dataset.fold=1"], "++dataset.fold=1"),
+    (["++bn.nodes.extra=1"], "++bn.nodes.extra=1"),
 ])
 def test_a_value_written_another_way_makes_the_same_variant(spellings, written):
     """Before, each spelling had its own folder, and the same jobs ran again in it."""
@@ -90,6 +96,7 @@ def test_a_value_that_would_read_otherwise_written_back_is_kept_as_typed(overrid
 
 def test_both_spellings_of_a_value_share_the_variants_folders():
     assert variants.resolve("smoke", ["plan.threshold=0.20"]) == variants.resolve("smoke", ["plan.threshold=0.2"])
+    assert variants.resolve("smoke", ["++plan.episodes=10"]) == variants.resolve("smoke", ["plan.episodes=10"])
 
 
 def test_each_seed_of_a_study_is_its_own_run_whatever_learn_seed_the_command_line_gives():

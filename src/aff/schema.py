@@ -752,6 +752,22 @@ def runtime_keys(model: type[BaseModel] = Root, prefix: str = "") -> tuple[str, 
     return keys
 
 
+@functools.cache
+def present_keys(model: type[BaseModel] = Root, prefix: str = "") -> frozenset[str]:
+    """Dotted names of every key that every composition holds: each field of the sections, none
+    of an optional one (``dataset``: null unless a contract is picked, whose file may leave a
+    key out, which then takes Hydra's ``+``)."""
+    keys: set[str] = set()
+    for name, field in model.model_fields.items():
+        sub = section_type(field.annotation)
+        if sub is not None and sub is not field.annotation:  # an optional section
+            continue
+        keys.add(prefix + name)
+        if sub is not None:
+            keys |= present_keys(sub, prefix + name + ".")
+    return frozenset(keys)
+
+
 def section_type(annotation: Any) -> type[BaseModel] | None:
     """The section a field holds: its annotation, or the section of an ``Optional[...]`` one."""
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):

@@ -33,7 +33,7 @@ from typing import Any, Iterable, Mapping
 
 from aff import config as aff_config
 from aff.config import override_key
-from aff.schema import runtime_keys
+from aff.schema import present_keys, runtime_keys
 
 VARIANTS_DIR = "variants"
 RECORD = "variant.yaml"
@@ -69,7 +69,7 @@ _PREFIX = {"CHANGE": "", "ADD": "+", "FORCE_ADD": "++"}
 def canonical(override: str) -> str:
     """``override`` with its value written one way, so that ``plan.threshold=0.20`` and ``=2e-1``
     are ``plan.threshold=0.2``, ``sim.camera.far=4.0`` is ``=4`` (the schema makes either the
-    number 4.0) and ``[ a, b ]`` is ``[a,b]``. The value is Hydra's parse of the text; where the
+    number 4.0), ``[ a, b ]`` is ``[a,b]`` and ``++plan.episodes=10`` is ``plan.episodes=10``. The value is Hydra's parse of the text; where the
     text written back would not parse to the same value (a string that reads as a number, a
     sweep, a package, a deletion, text Hydra cannot parse), the override is kept as typed."""
     from hydra.errors import HydraException
@@ -81,6 +81,8 @@ def canonical(override: str) -> str:
     prefix = _PREFIX.get(parsed.type.name)
     if prefix is None or parsed.package is not None or parsed.is_sweep_override():
         return override
+    if prefix == "++" and parsed.key_or_group in present_keys():
+        prefix = ""  # force-adding a key that every composition holds sets it, as its plain override does
     text = _written(parsed.value())
     if text is None:
         return override
