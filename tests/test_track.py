@@ -204,6 +204,18 @@ def test_a_variants_sweep_adopts_only_that_variants_points(store, exp):
         track.log_sweep(exp, [POINT], {}, {}, {}, uri=store, variant="ablation=raw")
 
 
+def test_a_sweep_over_another_variants_points_leaves_them_their_own_sweep(store, exp):
+    """Before, a planning-only variant's summary took the base's point runs into its sweep run."""
+    base = log(store, exp)
+    client = MlflowClient(store)
+    planning_only = "plan.models=[conditioned]"
+    adopted = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store, variant=planning_only, points_variant="base")
+    assert client.get_run(base).data.tags[track.PARENT_TAG] == adopted  # they had no parent yet
+    base_sweep = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store)
+    track.log_sweep(exp, [POINT], {}, {}, {}, uri=store, variant=planning_only, points_variant="base")
+    assert client.get_run(base).data.tags[track.PARENT_TAG] == base_sweep
+
+
 def test_experiments_open_on_model_training_in_the_ui(store, exp):
     client, experiment_id = track.ensure_experiment(exp, store)
     assert client.get_experiment(experiment_id).tags[track.EXPERIMENT_KIND_TAG] == "custom_model_development"

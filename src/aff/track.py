@@ -253,6 +253,8 @@ def log_sweep(exp_name: str, points: Iterable[str], params: Mapping[str, str], m
               points_variant: str | None = None) -> str:
     """Log a sweep summary of ``variant`` as a new parent run and make it the parent of the
     runs of ``points`` of ``points_variant`` (default: the same variant), and of no others.
+    Points of another variant (a planning-only variant summarises the base's points) keep the
+    parent they have, their own variant's sweep: it becomes theirs only where they have none.
 
     One parent per summary (that is, per pipeline invocation that changed anything);
     earlier parents stay as the record of earlier invocations. Returns the parent run id.
@@ -264,7 +266,8 @@ def log_sweep(exp_name: str, points: Iterable[str], params: Mapping[str, str], m
     parent_id = _logged_run(client, experiment_id, run_name("sweep", variant),
                             {ROLE_TAG: "sweep", VARIANT_TAG: variant}, params, metrics, tables, artifacts)
     for run_id in children:
-        client.set_tag(run_id, PARENT_TAG, parent_id)
+        if points_variant == variant or PARENT_TAG not in client.get_run(run_id).data.tags:
+            client.set_tag(run_id, PARENT_TAG, parent_id)
     return parent_id
 
 
