@@ -56,7 +56,7 @@ def main(argv: list[str]) -> None:
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, models["paper"].layout, plan.visible_min)
     rows, t0 = [], time.perf_counter()
     with PlanningWorld(cfg) as world:
-        for spec in episode_scenes(cfg.seed, len(goals), plan.episodes, cfg.sim.objects):
+        for spec in episode_scenes(cfg.seed, plan.goals, plan.episodes, cfg.sim.objects):
             goal = goals[spec.goal_index]
             for variant, (name, search) in variants.items():
                 for kind in ("network", "svm"):

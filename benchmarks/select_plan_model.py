@@ -55,7 +55,7 @@ def main(argv: list[str]) -> None:
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, m.layout, plan.visible_min)
     actions, rows, t0 = repertoire(cfg.sim.actions), [], time.perf_counter()
     with PlanningWorld(cfg) as world:
-        for spec in episode_scenes(scenes_seed, len(goals), plan.episodes, cfg.sim.objects):
+        for spec in episode_scenes(scenes_seed, plan.goals, plan.episodes, cfg.sim.objects):
             goal = goals[spec.goal_index]
             with SharedScene(world.scene, *world.start(spec)) as scene:
                 start_pose = scene.object_pose()

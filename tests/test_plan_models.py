@@ -284,12 +284,28 @@ def test_the_oracles_mean_steps_are_over_the_scenes_it_solves():
     assert np.isnan(unsolved.loc[("all", "oracle"), "mean_steps"])
 
 
+def test_a_goal_meets_the_same_scenes_in_every_goal_list():
+    """Before, a scene was seeded by its goal's place in plan.goals: [lifted] alone met the
+    default list's left scenes, and its success was paired with nothing of the default's."""
+    from aff.plan.scenes import PLAN_STREAM, episode_scenes
+    from aff.schema import GOAL_KINDS
+
+    types = ["box", "sphere", "cylinder"]
+    every = episode_scenes(3, GOAL_KINDS, 4, types)
+    # the default list keeps its scenes: goal g's are [seed, PLAN_STREAM, g, e]
+    assert [s.entropy for s in every] == [(3, PLAN_STREAM, g, e) for g in range(len(GOAL_KINDS)) for e in range(4)]
+    lifted = [(s.entropy, s.object_type) for s in every if GOAL_KINDS[s.goal_index] == "lifted"]
+    alone = episode_scenes(3, ["lifted", "left"], 4, types)
+    assert [(s.entropy, s.object_type) for s in alone if s.goal_index == 0] == lifted
+    assert {s.goal_index for s in alone} == {0, 1}  # the index is the list's, for goals[spec.goal_index]
+
+
 def test_the_search_statistics_draw_from_a_stream_of_their_own():
     from aff.plan.scenes import PLAN_STREAM, episode_scenes
     from aff.plan.stage import SEARCH_STREAM
 
     # SeedSequence pads with zeros: without the third word, the draw would be scene (0, 0)'s
-    scene = episode_scenes(0, 1, 1, ["box"])[0]
+    scene = episode_scenes(0, ["left"], 1, ["box"])[0]
     assert np.random.SeedSequence([0, PLAN_STREAM]).generate_state(4).tolist() == \
         np.random.SeedSequence(scene.entropy).generate_state(4).tolist()
     assert np.random.SeedSequence([0, PLAN_STREAM, SEARCH_STREAM]).generate_state(4).tolist() != \

@@ -93,7 +93,7 @@ def run_oracle(cfg, exp: ExperimentPaths) -> None:
     plan, sim = cfg.plan, cfg.sim
     layout = FeatureLayout(feature_names(cfg.perception.n_bins))
     goals = make_goals(plan.goals, plan.distance_m, plan.lift_m, layout, plan.visible_min)
-    scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, sim.objects)
+    scenes = episode_scenes(cfg.seed, plan.goals, plan.episodes, sim.objects)
     actions = repertoire(sim.actions)
     rows = []
     with PlanningWorld(cfg) as world:

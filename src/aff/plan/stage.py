@@ -99,7 +99,7 @@ def closed_loop(models: dict[str, LearnedModels], goals, cfg) -> pd.DataFrame:
                                                          planner(name, plan.threshold, plan.discount)))
                 for name, m in models.items() for kind in PLANNERS] + [("random", None)]
     rows = []
-    scenes = episode_scenes(cfg.seed, len(goals), plan.episodes, cfg.sim.objects)
+    scenes = episode_scenes(cfg.seed, plan.goals, plan.episodes, cfg.sim.objects)
     with PlanningWorld(cfg) as world, tqdm(total=len(scenes) * len(policies), desc="closed loop",
                                            file=sys.stderr) as progress:
         for spec in scenes:
