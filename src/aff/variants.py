@@ -69,9 +69,10 @@ _PREFIX = {"CHANGE": "", "ADD": "+", "FORCE_ADD": "++"}
 def canonical(override: str) -> str:
     """``override`` with its value written one way, so that ``plan.threshold=0.20`` and ``=2e-1``
     are ``plan.threshold=0.2``, ``sim.camera.far=4.0`` is ``=4`` (the schema makes either the
-    number 4.0), ``[ a, b ]`` is ``[a,b]`` and ``++plan.episodes=10`` is ``plan.episodes=10``. The value is Hydra's parse of the text; where the
-    text written back would not parse to the same value (a string that reads as a number, a
-    sweep, a package, a deletion, text Hydra cannot parse), the override is kept as typed."""
+    number 4.0), ``[ a, b ]`` is ``[a,b]`` and ``++plan.episodes=10`` is ``plan.episodes=10``.
+    The value is Hydra's parse of the text; where the text written back would not parse to the
+    same value (a string that reads as a number, a sweep, a package, a deletion, text Hydra
+    cannot parse), the override is kept as typed."""
     from hydra.errors import HydraException
 
     try:

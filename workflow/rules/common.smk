@@ -185,7 +185,7 @@ def roots(*stages):
     return "|".join(sorted({re.escape(r) for stage in stages for r in OWNERS[stage]}))
 
 
-def job_stage(stage, wildcards):
+def stage_for(stage, wildcards):
     """The stage of one job of a rule: ``stage``, or ``stage(wildcards)`` where each job is a stage of its own."""
     return stage(wildcards) if callable(stage) else stage
 
@@ -196,7 +196,7 @@ def structure_job(wildcards):
 
 
 def owner(stage, wildcards):
-    return OWNERS[job_stage(stage, wildcards)][wildcards.root]
+    return OWNERS[stage_for(stage, wildcards)][wildcards.root]
 
 
 def from_owner(stage, pick):
@@ -210,7 +210,7 @@ def trigger(stage):
     the code its app runs (aff.code: Snakemake's own code trigger sees only the command). A stage
     that logs adds the store it logs to (``logged_to``)."""
     def value(wildcards):
-        this = job_stage(stage, wildcards)
+        this = stage_for(stage, wildcards)
         cfg = owner(this, wildcards).cfg
         logs = "tracking" in aff.config.STAGES[this]["reads"]
         store = [logged_to(cfg)] if logs and cfg.tracking.enabled else []
@@ -240,7 +240,7 @@ def overrides(stage):
     stage that logs to MLflow, those that say where (``tracking=server``, ``tracking.uri=...``:
     they name no folder, and its job must log where this invocation's rerun trigger says)."""
     def args(wildcards):
-        this = job_stage(stage, wildcards)
+        this = stage_for(stage, wildcards)
         run = owner(this, wildcards).run
         logs = "tracking" in aff.config.STAGES[this]["reads"]
         return " ".join(shlex.quote(a) for a in [f"experiment={EXPERIMENT}", *FOLDER_KEYS,
