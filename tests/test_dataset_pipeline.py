@@ -56,6 +56,26 @@ def test_a_plain_rerun_has_nothing_to_do(run):
     assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr, again.stdout[-3000:]
 
 
+def test_a_file_replaced_by_one_with_an_older_date_reruns_the_import(run):
+    """Before, a table copied in by cp -p, tar x or rsync -a, older than trials.parquet, reran
+    nothing, and the report went on citing the old file's sha256."""
+    work, data = run
+    effs = data / "all_effs.txt"
+    original, stat = effs.read_bytes(), effs.stat()
+    changed = original.replace(b",draw,", b",push,", 1)
+    assert changed != original
+    try:
+        effs.write_bytes(changed)
+        os.utime(effs, ns=(stat.st_atime_ns, stat.st_mtime_ns - 10**12))  # older than the import's output
+        planned = snakemake(work, data, "-n")
+        assert planned.returncode == 0, planned.stdout[-3000:]
+        assert "rule import_dataset:" in planned.stdout, planned.stdout[-3000:]
+    finally:
+        effs.write_bytes(original)
+        os.utime(effs, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert "Nothing to be done" in snakemake(work, data, "-n").stdout  # the same bytes: nothing again
+
+
 def test_a_variant_reruns_the_folds_only_and_keeps_the_base(run):
     work, data = run
     out = work / "results" / "icub_hand_posture"

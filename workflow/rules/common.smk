@@ -415,11 +415,19 @@ DATASET_REPORT = {  # what a reader sees of a dataset's cross-validation
 
 
 def dataset_files(o):
-    """The files an imported dataset is read from (its rule's inputs: a new file reruns the import)."""
+    """The files an imported dataset is read from (its rule's inputs: a newer file reruns the import)."""
     from aff.datasets.files import specs, table_path
 
     contract = aff.config.dataset_contract(o.cfg)
     return [table_path(contract["dir"], spec) for spec in specs(contract).values()]
+
+
+def dataset_sources(o):
+    """The sha256 of each of those files (a rerun trigger of the import: a file replaced by
+    another with an older date, as ``cp -p``, ``tar x`` or ``rsync -a`` leave it, is new data too)."""
+    from aff.datasets.files import source_digests
+
+    return source_digests(aff.config.dataset_contract(o.cfg))
 
 
 def folds(o):

@@ -10,6 +10,7 @@ rule import_dataset:
         PAT.trials,
     params:
         cfg=trigger("import_dataset"),
+        sources=from_owner("import_dataset", dataset_sources),
         overrides=overrides("import_dataset"),
     log:
         PAT.log("import_dataset"),

@@ -7,9 +7,10 @@ module only); ``read_table`` reads a whole file, every cell as stripped text.
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 from pathlib import Path
-from typing import Iterable, Mapping
+from typing import Iterable, Iterator, Mapping
 
 
 class DatasetError(ValueError):
@@ -25,11 +26,6 @@ def table_path(dataset_dir: str | Path, spec: Mapping) -> Path:
     return Path(dataset_dir) / spec["file"]
 
 
-def first_data_line(spec: Mapping) -> int:
-    """The file line (from 1) of the table's first data row."""
-    return 2 if spec["header"] is True else 1
-
-
 def _text(path: Path) -> str:
     """The file's text, UTF-8, less the byte-order mark that spreadsheet programs write first
     (it would become part of the first column's name). Another encoding is refused, naming the
@@ -43,25 +39,53 @@ def _text(path: Path) -> str:
                                  "saved as Latin-1 converts with iconv -f latin1 -t utf-8)", line=line) from None
 
 
+def _records(path: Path, spec: Mapping) -> Iterator[tuple[int, list[str]]]:
+    """(file line, cells) of every row of a table file, blank rows left out (empty, spaces or
+    empty cells only). A quote opens a quoted cell only as its first character, spaces before it
+    allowed; one left open, or closed before the cell ends, is refused, and so is a quoted cell
+    that holds a line break: a stray quote would read the lines after it into one cell, and
+    those rows would silently be lost."""
+    reader = csv.reader(io.StringIO(_text(path), newline=""), delimiter=spec["delimiter"], strict=True,
+                        skipinitialspace=True)
+    start = 1
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            raise DatasetError(path, f"{exc} in the row that starts here; expected a quote that opens a cell to "
+                                     'close it where the cell ends (a quote inside a quoted cell is written "")',
+                               line=start) from None
+        if reader.line_num != start:
+            raise DatasetError(path, f"a quoted cell runs over a line break, to line {reader.line_num}; expected "
+                                     "one line per row (a stray quote opens a cell that the next quote closes)",
+                               line=start)
+        if any(cell.strip() for cell in row):
+            yield start, row
+        start = reader.line_num + 1
+
+
 def header(dataset_dir: str | Path, spec: Mapping) -> list[str]:
-    """The column names of a table: its first line, or the contract's list for a file without one."""
+    """The column names of a table: its first row, or the contract's list for a file without one."""
     path = table_path(dataset_dir, spec)
     if not path.is_file():
         raise DatasetError(path, "no such file; download the dataset's files into "
                                  f"{Path(dataset_dir)} (README, \"Learning from recorded robot data\")")
     if spec["header"] is not True:
         return list(spec["header"])
-    first = next(csv.reader(io.StringIO(_text(path), newline=""), delimiter=spec["delimiter"]), None)
+    line, first = next(_records(path, spec), (None, None))
     if first is None:
         raise DatasetError(path, "empty file; expected a header line naming the columns", line=1)
-    if not first:
+    if line != 1:
         raise DatasetError(path, "a blank line; expected the header line naming the columns first", line=1)
     names = [name.strip() for name in first]
-    names = names[:-1] if names and names[-1] == "" else names  # a header that ends in the delimiter
+    while names[-1] == "":  # a header that ends in delimiters (a spreadsheet's empty columns)
+        names.pop()
     twice = next((name for i, name in enumerate(names) if name in names[:i]), None)
     if twice is not None:  # a column read by name must be one column
         raise DatasetError(path, f"the header names {twice!r} more than once; expected distinct column names",
-                           column=twice, line=1)
+                           column=twice or None, line=line)
     return names
 
 
@@ -92,6 +116,13 @@ def contract_columns(dataset: Mapping) -> dict[str, dict[str, str]]:
     return needs
 
 
+def source_digests(dataset: Mapping) -> dict[str, str]:
+    """sha256 of every file the table is read from: the canonical table's metadata, and the
+    import's rerun trigger (a file copied in with an older date than the table is new data too)."""
+    return {file: hashlib.sha256(table_path(dataset["dir"], spec).read_bytes()).hexdigest()
+            for file, spec in specs(dataset).items()}
+
+
 def specs(dataset: Mapping) -> dict[str, Mapping]:
     """file -> its table spec (the trial table's, or a descriptor table's)."""
     out = {dataset["trials"]["file"]: dataset["trials"]}
@@ -113,22 +144,20 @@ def check_headers(dataset: Mapping) -> None:
 
 
 def read_table(dataset_dir: str | Path, spec: Mapping):
-    """The whole table as a DataFrame of text cells, stripped. A row may end in one empty field
-    more than the header has (a trailing delimiter, as some of the public sets' rows do); any
-    other row of the wrong length is refused, naming its line."""
+    """The whole table as a DataFrame of text cells, stripped. A row may end in empty fields
+    beyond the header's columns (trailing delimiters, as some of the public sets' rows and
+    spreadsheet exports have); any other row of the wrong length is refused, naming its line."""
     import pandas as pd
 
     path = table_path(dataset_dir, spec)
     names = header(dataset_dir, spec)
     rows, lines = [], []
-    reader = csv.reader(io.StringIO(_text(path), newline=""), delimiter=spec["delimiter"])
+    records = _records(path, spec)
     if spec["header"] is True:
-        next(reader)
-    for line, row in enumerate(reader, start=first_data_line(spec)):
-        if not row:
-            continue  # a blank line
-        if len(row) == len(names) + 1 and row[-1].strip() == "":
-            row = row[:-1]
+        next(records)
+    for line, row in records:
+        if len(row) > len(names) and not any(cell.strip() for cell in row[len(names):]):
+            row = row[:len(names)]
         if len(row) != len(names):
             raise DatasetError(path, f"{len(row)} fields, expected the header's {len(names)} "
                                      f"(delimiter {spec['delimiter']!r})", line=line)
