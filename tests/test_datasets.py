@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 import aff.config
-from aff.datasets import crossval, importer
+from aff.datasets import crossval, files, importer
 from aff.datasets.files import DatasetError, check_headers
 from aff.datasets.folds import grouped_folds
 from aff.datasets.states import NodeStates
@@ -106,7 +106,7 @@ def test_the_canonical_table_is_written_with_its_sources(icub, tmp_path):
     path = tmp_path / "trials.parquet"
     importer.write(frame, dataset, path)
     pd.testing.assert_frame_equal(pd.read_parquet(path), frame)
-    assert set(importer.source_digests(dataset)) == {"all_effs.txt", "all_desc.txt"}
+    assert set(files.source_digests(dataset)) == {"all_effs.txt", "all_desc.txt"}
     assert b"aff.sources" in pq.read_schema(path).metadata
 
 
@@ -279,6 +279,29 @@ def test_an_undeclared_action_is_named_with_its_line(icub):
         importer.build(dataset, 0)
 
 
+def test_descriptors_of_entities_no_trial_meets_are_not_read(icub):
+    """Before, a bad cell of the lemon, which no trial uses, refused the import, blamed on 'hand'."""
+    before = importer.build(contract("icub_hand_posture", icub)[0], 0)
+    lines = (icub / "all_desc.txt").read_text().splitlines()
+    first_lemon = next(i for i, line in enumerate(lines) if line.startswith("lemon,"))
+    fields = lines[first_lemon].split(",")
+    fields[2] = "n/a"  # eccentricity
+    lines[first_lemon] = ",".join(fields)
+    (icub / "all_desc.txt").write_text("\n".join(lines) + "\n")
+    pd.testing.assert_frame_equal(importer.build(contract("icub_hand_posture", icub)[0], 0), before)
+
+
+def test_group_columns_whose_joined_values_agree_are_two_groups(salvi):
+    """Joined by "|", ("x|y", "z") and ("x", "y|z") were one group, and so one fold."""
+    table = pd.read_csv(salvi / "affdata.txt", sep="\t", dtype=str)
+    odd = table.index % 2 == 1
+    table["Color"], table["Shape"] = np.where(odd, "x|y", "x"), np.where(odd, "z", "y|z")
+    table.to_csv(salvi / "affdata.txt", sep="\t", index=False)
+    dataset, _ = contract("salvi_affordances", salvi, "dataset.group=[Color,Shape]", "dataset.folds=2")
+    frame = importer.build(dataset, 0)
+    assert frame.group.nunique() == 2 and frame.fold.nunique() == 2
+
+
 def test_a_non_numeric_descriptor_is_named_with_its_line(icub):
     lines = (icub / "all_desc.txt").read_text().splitlines()
     fields = lines[5].split(",")
@@ -313,6 +336,34 @@ def test_a_missing_group_is_named_with_its_line(salvi):
     with pytest.raises(DatasetError, match=r"affdata.txt, column 'Exp', line 4: a missing value \(''\); dataset.group "
                                            r"names each trial's group, whose trials share a fold \(2 such rows\)"):
         importer.build(dataset, 0)
+
+
+def _read(tmp_path, text: str, delimiter: str = ","):
+    (tmp_path / "t.csv").write_bytes(text.encode())
+    return files.read_table(tmp_path, {"file": "t.csv", "delimiter": delimiter, "header": True})
+
+
+@pytest.mark.parametrize("text, line, expected", [
+    # before, the open quote read every later line into one cell: 2 of 4 trials were silently lost
+    ('a\tnote\n1\tok\n2\t"slipped, retried\n3\tok\n4\tok\n', 3, "unexpected end of data in the row that starts here"),
+    # a later quote closed it: the rows between were one cell
+    ('a\tnote\n1\t"slipped\n2\tok\n3\tok"\n4\tok\n', 2, "a quoted cell runs over a line break, to line 4"),
+    ('a\tnote\n1\t"ok"x\n2\tok\n', 2, "expected after"),
+])
+def test_a_stray_quote_is_refused_naming_the_line_of_its_row(tmp_path, text, line, expected):
+    with pytest.raises(DatasetError, match=expected) as info:
+        _read(tmp_path, text, "\t")
+    assert info.value.line == line
+
+
+def test_cells_rows_and_lines_as_spreadsheets_write_them(tmp_path):
+    # a space before a quoted cell, empty columns after the last one, rows of spaces or empty
+    # cells only, CRLF: before, '"b"' was a state of its own and ",,," a row of the wrong length
+    text = 'a,b,,\r\n1, "b",,\r\n   \r\n,,,\r\n\r\n2,c\r\n3,"d ""e"""\r\n'
+    table = _read(tmp_path, text)
+    assert table.columns.tolist() == ["a", "b"]
+    assert table.to_dict("list") == {"a": ["1", "2", "3"], "b": ["b", "c", 'd "e"']}
+    assert [files.line_of(table, row) for row in range(3)] == [2, 6, 7]
 
 
 def test_a_file_that_is_not_utf8_is_named_with_the_line_of_its_first_such_byte(salvi):
@@ -392,6 +443,9 @@ def test_a_categorical_node_over_averaged_views_is_refused_before_the_import(icu
     ("dataset.action.values=[push]", "dataset.action.values", "at least 2 item"),
     # before, the import read it as numbers and refused a cell "not a number", though no node needs it
     ("+dataset.effects.dz=[finalZ,initZ]", "dataset.effects[dz]", r"no node of \['effect_x', 'effect_y'\] names 'dz'"),
+    # before, the object's table was read as the hand's, with a comma
+    ("dataset.descriptors.object.table.delimiter=x", "dataset.descriptors[object].table.delimiter",
+     r"',', as dataset.descriptors\[hand\].table.delimiter reads the same file 'all_desc.txt'"),
 ])
 def test_bad_contracts_are_refused_naming_the_key(icub, override, key, expected):
     with pytest.raises(aff.config.ConfigError, match=expected) as info:

@@ -601,6 +601,15 @@ def check_dataset(d: schema.Dataset) -> None:
     for name in [*d.descriptors, *d.nodes, *d.effects]:
         require(name not in schema.RESERVED_NAMES, f"dataset: {name!r}", name,
                 f"a name that is none of {list(schema.RESERVED_NAMES)} (the canonical table's own columns)")
+    # a file is read once, so every key naming it must read it alike
+    read_as = {d.trials.file: ("dataset.trials", d.trials)}
+    for name, group in d.descriptors.items():
+        if group.table is not None:
+            first, spec = read_as.setdefault(group.table.file, (f"dataset.descriptors[{name}].table", group.table))
+            for field in ("delimiter", "header"):
+                require(getattr(group.table, field) == getattr(spec, field), f"dataset.descriptors[{name}].table.{field}",
+                        getattr(group.table, field), f"{getattr(spec, field)!r}, as {first}.{field} reads the same "
+                        f"file {group.table.file!r}")
     for name, group in d.descriptors.items():
         key = f"dataset.descriptors[{name}]"
         require((group.table is None) == (group.entity is None), f"{key}.entity", group.entity,

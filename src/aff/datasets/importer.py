@@ -12,7 +12,6 @@ groups than folds, more joint states than the network can answer from
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 from typing import Mapping
@@ -20,7 +19,7 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
-from aff.datasets.files import DatasetError, check_headers, line_of, read_table, specs, table_path
+from aff.datasets.files import DatasetError, check_headers, line_of, read_table, source_digests, specs
 from aff.datasets.folds import grouped_folds
 
 BASE_COLUMNS = ("trial", "group", "fold", "view", "action")
@@ -87,11 +86,19 @@ def _numbers(table: pd.DataFrame, column: str, what: str) -> np.ndarray:
     return values.to_numpy(dtype=float)
 
 
+def _rows_of(table: pd.DataFrame, keep) -> pd.DataFrame:
+    """The rows ``keep`` of a table as read (``read_table``), with their file lines."""
+    keep = np.asarray(keep, dtype=bool)
+    out = table[keep].reset_index(drop=True)
+    out.attrs = {**table.attrs, "lines": [line for line, kept in zip(table.attrs["lines"], keep) if kept]}
+    return out
+
+
 def _descriptor_rows(dataset: Mapping, name: str, tables: Mapping[str, pd.DataFrame], trials: pd.DataFrame,
                      text: set[str]) -> pd.DataFrame:
     """The group's descriptor rows per entity (``entity`` + its canonical columns + ``view``)."""
     group, spec = dataset["descriptors"][name], dataset["descriptors"][name]["table"]
-    table = tables[spec["file"]]
+    table = _rows_of(tables[spec["file"]], tables[spec["file"]][spec["key"]].isin(set(trials[group["entity"]])))
     path = table.attrs["path"]
     out = pd.DataFrame({"entity": table[spec["key"]]})
     for column in group["columns"]:
@@ -165,7 +172,11 @@ def build(dataset: Mapping, seed: int) -> pd.DataFrame:
         # an empty cell would make its trials one group of their own, and so, silently, a fold
         for column in dataset["group"]:
             _present(trials, column, "dataset.group names each trial's group, whose trials share a fold")
-        frame["group"] = trials[list(dataset["group"])].agg("|".join, axis=1).to_numpy()
+        columns = list(dataset["group"])
+        # one column's value is the group; several columns' as a JSON list, which no two value
+        # combinations share (joined by "|", ("x|y", "z") and ("x", "y|z") were one group)
+        frame["group"] = (trials[columns[0]].to_numpy() if len(columns) == 1 else
+                          np.array([json.dumps(list(cells)) for cells in trials[columns].itertuples(index=False)]))
     else:
         frame["group"] = frame["trial"].astype(str)
     frame["action"] = trials[action].to_numpy()
@@ -209,12 +220,6 @@ def build(dataset: Mapping, seed: int) -> pd.DataFrame:
     frame["fold"] = grouped_folds(frame["group"].to_numpy(), dataset["folds"], seed)
     columns = [*BASE_COLUMNS, *[c for c in frame.columns if c not in BASE_COLUMNS]]
     return frame[columns]
-
-
-def source_digests(dataset: Mapping) -> dict[str, str]:
-    """sha256 of every file the table was read from (the canonical table's metadata)."""
-    return {file: hashlib.sha256(table_path(dataset["dir"], spec).read_bytes()).hexdigest()
-            for file, spec in specs(dataset).items()}
 
 
 def write(frame: pd.DataFrame, dataset: Mapping, path: str | Path) -> None:
