@@ -14,7 +14,7 @@ import evaluate_synthetic
 from aff import variants
 from aff.evaluate import paper_numbers
 from aff.evaluate.point import EvalSettings, PointInputs, evaluate_point
-from aff.paths import ExperimentPaths
+from aff.paths import POINT_FIGURES, ExperimentPaths
 
 pytestmark = pytest.mark.slow  # the evaluation apps end to end, figures and MLflow runs: about 20 s
 
@@ -49,7 +49,10 @@ def experiment(tmp_path_factory):
         for k in GRID_K:
             for b in GRID_B:
                 run_app("evaluate_point", [*overrides, f"cluster.object_k={k}", f"ae.bottleneck={b}"], mp)
-        # a rerun of a point must not duplicate its MLflow run or its tables' rows
+        # a rerun of a point must not duplicate its MLflow run or its tables' rows, nor log the
+        # temporary file that a job killed while it wrote a figure left (aff.data.atomic)
+        stale = ExperimentPaths(exp).point(GRID_K[0], GRID_B[0]).figures_dir / ".threshold_curves.png.x1y2z3.tmp"
+        stale.write_bytes(b"")
         run_app("evaluate_point", [*overrides, f"cluster.object_k={GRID_K[0]}", f"ae.bottleneck={GRID_B[0]}"], mp)
         run_app("summarize", overrides, mp)
     # the grid differs from the smoke experiment's, so the summary is a variant's (aff.variants)
@@ -80,9 +83,9 @@ def test_point_writes_every_table_figure_and_metrics(experiment):
 
 
 def test_point_outputs_list_exactly_what_is_written(experiment):
-    folder = point_dir(experiment, 2, 2)
+    folder = point_dir(experiment, 3, 2)  # (2, 2) holds the fixture's stale temporary file too
     written = {p for p in folder.rglob("*") if p.parent.name in ("tables", "figures") or p.name == "metrics.json"}
-    assert written == set(ExperimentPaths(experiment["exp"]).point(2, 2).evaluated())
+    assert written == set(ExperimentPaths(experiment["exp"]).point(3, 2).evaluated())
 
 
 def test_tables_agree_with_the_test_split(experiment):
@@ -130,6 +133,8 @@ def test_mlflow_runs_hold_the_metrics_json_numbers(experiment):
         assert len(table) == 3  # the rerun point too: no duplicated rows
         artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
         assert {"figures", "models", "tables", "tables_csv"} <= artifacts
+        figures = {a.path for a in client.list_artifacts(run.info.run_id, "figures")}
+        assert figures == {f"figures/{name}" for name in POINT_FIGURES}
         models = {a.path for a in client.list_artifacts(run.info.run_id, "models/point")}
         assert "models/point/network.json" in models
 

@@ -199,6 +199,23 @@ def test_after_a_failed_point_a_rerun_does_only_what_is_missing(smoke_copy):
     assert {"simulate", "featurize", "learn_autoencoder", "learn_point"}.isdisjoint(jobs)
 
 
+def test_what_a_failed_forced_job_removed_is_made_again_by_a_plain_run(smoke_copy):
+    """Snakemake removes a failed job's outputs and does not remember --forcerun: before, a
+    point's, a structure's and the planning's files removed so, with the summary left, were
+    never made again, while report.md linked them."""
+    work, env = smoke_copy
+    exp = paths.ExperimentPaths(Path("results/smoke"))
+    point = exp.point(5, 2)
+    for lost in (point.metrics, point.figures_dir / "threshold_curves.png", *exp.structure_files("pc"),
+                 exp.planning_files[0]):
+        (work / lost).unlink()
+    dry = snakemake(work, "-n", "--config", "experiment=smoke", env=env)
+    out = dry.stdout + dry.stderr
+    assert dry.returncode == 0, out[-3000:]
+    assert planned_jobs(out) == {"evaluate_point": 1, "learn_structure": 1, "plan": 1, "compare_structures": 1,
+                                 "summarize": 1, "all": 1}, out[-3000:]
+
+
 @pytest.mark.parametrize("override, named", [
     ("sim.no_such_key=1", "no_such_key"),
     ("sim.n_shards=many", "sim.n_shards"),

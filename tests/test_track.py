@@ -50,7 +50,7 @@ def test_point_is_logged_with_params_metrics_table_and_artifacts(store, exp, sto
     figure = tmp_path / "figures" / "plot.png"
     figure.parent.mkdir()
     figure.write_bytes(b"\x89PNG fake")
-    run_id = log(store, exp, artifacts=[(figure.parent, "figures")])
+    run_id = log(store, exp, artifacts=[(figure, "figures")])
     run = MlflowClient(store).get_run(run_id)
     assert run.info.status == "FINISHED"
     assert run.data.params == {"cluster.object_k": "7", "ae.bottleneck": "3"}
@@ -214,6 +214,51 @@ def test_a_sweep_over_another_variants_points_leaves_them_their_own_sweep(store,
     base_sweep = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store)
     track.log_sweep(exp, [POINT], {}, {}, {}, uri=store, variant=planning_only, points_variant="base")
     assert client.get_run(base).data.tags[track.PARENT_TAG] == base_sweep
+
+
+def test_a_summary_killed_while_it_logged_leaves_no_sweep_run_behind(store, exp):
+    """Before, the RUNNING sweep run of a killed summary stayed among the finished ones for good."""
+    base = log(store, exp)
+    client = MlflowClient(store)
+    experiment_id = client.get_experiment_by_name(exp).experiment_id
+    killed = client.create_run(experiment_id, tags={track.ROLE_TAG: "sweep", track.VARIANT_TAG: "base"},
+                               run_name="sweep").info.run_id
+    first = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store)
+    second = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store)
+    assert {r.info.run_id for r in active_runs(store, exp, "sweep")} == {first, second}  # the finished stay
+    assert client.get_run(killed).info.lifecycle_stage == "deleted"
+    assert client.get_run(base).data.tags[track.PARENT_TAG] == second
+
+
+def test_a_point_run_that_never_finished_is_no_points_result(store, exp):
+    finished = log(store, exp)
+    client = MlflowClient(store)
+    experiment_id = client.get_experiment_by_name(exp).experiment_id
+    client.create_run(experiment_id, tags={track.ROLE_TAG: "point", track.POINT_TAG: POINT}, run_name=POINT)
+    sweep = track.log_sweep(exp, [POINT], {}, {}, {}, uri=store)
+    assert client.get_run(finished).data.tags[track.PARENT_TAG] == sweep
+
+
+@pytest.mark.slow
+def test_a_store_made_anew_has_another_record(tmp_path):
+    """store.json is what the jobs that log read of the store: the same bytes for a lost store
+    made again at the same uri (experiment id 1 again) would rerun none of them."""
+    import json
+
+    def create_store():  # as track_init, in a process of its own (one keeps its SQLite file open)
+        code = ("import json, sys; from aff.config import composed; from aff.evaluate.tracking import create_store; "
+                "print(json.dumps(create_store(composed('smoke', (sys.argv[1],)))))")
+        done = subprocess.run([sys.executable, "-c", code, f"tracking.uri=sqlite:///{tmp_path / 'mlflow.db'}"],
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-2000:]
+        return json.loads(done.stdout.strip().splitlines()[-1])
+
+    first = create_store()
+    assert create_store() == first  # the same store: the same record
+    (tmp_path / "mlflow.db").unlink()
+    again = create_store()
+    assert again["experiment_id"] == first["experiment_id"] and again["uri"] == first["uri"]
+    assert again != first
 
 
 def test_experiments_open_on_model_training_in_the_ui(store, exp):

@@ -39,6 +39,7 @@ POINT_TAG = "aff.point"
 VARIANT_TAG = "aff.variant"
 STUDY_TAG = "aff.study"  # on a study's parent run: the study's name; ``aff.study.<name>`` on its members
 PARENT_TAG = "mlflow.parentRunId"
+FINISHED = "FINISHED"  # the status of a run that logged everything (aff.track._logged_run)
 # MLflow 3's first UIs open an experiment without this kind on their GenAI (traces) page (see experiment_page)
 EXPERIMENT_KIND_TAG, EXPERIMENT_KIND = "mlflow.experimentKind", "custom_model_development"
 
@@ -199,16 +200,14 @@ def _logged_run(client, experiment_id: str, run_name: str, tags: Mapping[str, st
         _log_batches(client, run_id, params, metrics)
         for name, table in tables.items():
             client.log_table(run_id, data=table.reset_index(drop=True), artifact_file=f"tables/{name}.json")
+        # files, never a folder: a killed job's temporary file beside them must not be logged
         for path, artifact_path in artifacts:
-            path = Path(path)
-            if path.is_dir():
-                client.log_artifacts(run_id, str(path), artifact_path or None)
-            elif path.exists():
+            if Path(path).exists():
                 client.log_artifact(run_id, str(path), artifact_path or None)
     except BaseException:
         client.set_terminated(run_id, "FAILED")
         raise
-    client.set_terminated(run_id, "FINISHED")
+    client.set_terminated(run_id, FINISHED)
     return run_id
 
 
@@ -238,7 +237,8 @@ def log_point(exp_name: str, point: str, params: Mapping[str, str], metrics: Map
 
 
 def _point_run(client, experiment_id: str, exp_name: str, uri: str, point: str, variant: str) -> str:
-    runs = _variant_runs(client, experiment_id, "point", point, variant)
+    """The newest finished run of the point (a job killed while it logged leaves one RUNNING)."""
+    runs = [r for r in _variant_runs(client, experiment_id, "point", point, variant) if r.info.status == FINISHED]
     if not runs:
         raise LookupError(f"MLflow experiment {exp_name!r} at {uri} has no run for sweep point {point!r} of "
                           f"variant {variant!r}; evaluate the point first, or, where it was evaluated with its "
@@ -257,14 +257,18 @@ def log_sweep(exp_name: str, points: Iterable[str], params: Mapping[str, str], m
     parent they have, their own variant's sweep: it becomes theirs only where they have none.
 
     One parent per summary (that is, per pipeline invocation that changed anything);
-    earlier parents stay as the record of earlier invocations. Returns the parent run id.
+    earlier parents stay as the record of earlier invocations, but for those that never
+    finished (a summary killed or failed while it logged), which go. Returns the parent run id.
     """
     uri = tracking_uri(uri)
     client, experiment_id = ensure_experiment(exp_name, uri, artifact_location)
     points_variant = variant if points_variant is None else points_variant
     children = [_point_run(client, experiment_id, exp_name, uri, point, points_variant) for point in points]
-    parent_id = _logged_run(client, experiment_id, run_name("sweep", variant),
-                            {ROLE_TAG: "sweep", VARIANT_TAG: variant}, params, metrics, tables, artifacts)
+    tags = {ROLE_TAG: "sweep", VARIANT_TAG: variant}
+    unfinished = [r.info.run_id for r in _runs_with(client, experiment_id, **tags) if r.info.status != FINISHED]
+    parent_id = _logged_run(client, experiment_id, run_name("sweep", variant), tags, params, metrics, tables, artifacts)
+    for run_id in unfinished:
+        client.delete_run(run_id)
     for run_id in children:
         if points_variant == variant or PARENT_TAG not in client.get_run(run_id).data.tags:
             client.set_tag(run_id, PARENT_TAG, parent_id)

@@ -458,12 +458,27 @@ def study_targets():
 
 
 def final_targets():
+    """What a plain run makes: the reports, and by name every file they link or are made from
+    but the per-shard data (README, "Two cases are Snakemake's own"). Snakemake makes a
+    missing file again only when something asks for it, and it removes a failed job's outputs:
+    after a ``--forcerun`` that failed or was killed (which it does not remember), the points'
+    files, the structures, the planning and the store's record were gone while the report
+    that links them stayed, and a plain run had nothing to do."""
     if config.get("study"):
         return study_targets()
     p = PLAIN.paths
+    store = [p.store] if PLAIN.cfg.tracking.enabled else []
     if config.get("dataset"):
-        return [*p.cv_files, p.dataset_report]
+        return [*(f for fold in range(PLAIN.cfg.dataset.folds) for f in p.fold_files(fold)), *p.cv_files,
+                p.dataset_report, *store]
+    cfg = PLAIN.cfg
+    learned = [p.features, p.effect_model, p.effect_categories, *(p.shared_svm(name) for name in paths.SHARED_BASELINES),
+               p.svm_predictions, *(f for b in cfg.sweep.bottleneck if uses_autoencoder(PLAIN)
+                                    for f in (p.ae_model(b), p.ae_loss(b)))]
+    points = [f for k, b in grid(PLAIN) for f in (*p.point(k, b).learned(), *p.point(k, b).evaluated())]
+    structures = [p.nodes, p.node_states, *(f for name in cfg.bn.structures for f in p.structure_files(name))]
     # summarize's outputs by name, not only report.md: a results folder from before an output
     # was added gets it on a plain rerun (Snakemake reruns a job for a missing output it is asked for)
-    return [p.scene_figure, *p.feature_figures, p.summary, *p.sweep_heatmaps, p.software, p.report,
+    return [*learned, *points, *structures, p.oracle, *p.planning_files, *store,
+            p.scene_figure, *p.feature_figures, p.summary, *p.sweep_heatmaps, p.software, p.report,
             p.planning_report, p.structure_report]

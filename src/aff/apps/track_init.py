@@ -1,7 +1,7 @@
 """Create the MLflow store and experiment once: ``python -m aff.apps.track_init experiment=smoke``.
 
 Every tracking job depends on this one, so parallel jobs never race on creating a fresh
-SQLite store. Writes ``<exp_dir>/tracking/store.json`` (uri, experiment id).
+SQLite store. Writes ``<exp_dir>/tracking/store.json`` (uri, experiment, its id and creation time).
 """
 
 import json
@@ -17,9 +17,7 @@ def main(cfg: DictConfig, exp: ExperimentPaths) -> None:
     from aff.data.atomic import write_text
     from aff.evaluate.tracking import create_store
 
-    uri, experiment_id = create_store(cfg)
-    write_text(json.dumps({"uri": uri, "experiment": cfg.exp_name, "experiment_id": experiment_id}, indent=1),
-               exp.store)
+    write_text(json.dumps(create_store(cfg), indent=1), exp.store)
 
 
 if __name__ == "__main__":

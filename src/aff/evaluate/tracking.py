@@ -9,7 +9,7 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from aff import track
-from aff.paths import STRUCTURE_FILES, ExperimentPaths, point_name, structure_stage
+from aff.paths import POINT_FIGURES, POINT_TABLES, STRUCTURE_FILES, ExperimentPaths, point_name, structure_stage
 
 
 def _mlflow_tables(tables: Mapping[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
@@ -27,7 +27,8 @@ def track_point(cfg: DictConfig, exp: ExperimentPaths, values: Mapping[str, floa
     uri, artifacts = track.configured_store(cfg.tracking)
     k, b = cfg.cluster.object_k, cfg.ae.bottleneck
     point = exp.point(k, b)
-    files = [(point.figures_dir, "figures"), (point.tables_dir, "tables_csv"), *models]
+    files = [*((point.table(name), "tables_csv") for name in POINT_TABLES),
+             *((point.figures_dir / name, "figures") for name in POINT_FIGURES), *models]
     # the run's ``aff.point`` tag: the point's folder below ``sweep/``
     return track.log_point(cfg.exp_name, point_name(k, b), track.run_params(cfg, exp, "evaluate_point"), values,
                            _mlflow_tables(tables), files, uri=uri, artifact_location=artifacts,
@@ -44,11 +45,16 @@ def track_sweep(cfg: DictConfig, exp: ExperimentPaths, points: Iterable[str], va
                            variant=exp.variant("summarize"), points_variant=exp.variant("evaluate_point"))
 
 
-def create_store(cfg: DictConfig) -> tuple[str, str]:
-    """Create the store and the experiment once, before parallel jobs log; (uri, experiment id)."""
+def create_store(cfg: DictConfig) -> dict:
+    """Create the store and the experiment once, before parallel jobs log; the record of
+    ``tracking/store.json``: the uri, the experiment's name and id, and when the experiment was
+    created (ms), which tells a new store from the old one at the same uri: the jobs that log
+    read the record, so a store made anew reruns them (Snakemake compares a small input's
+    bytes with those it last ran on), also after a --forcerun that stopped halfway."""
     uri, artifacts = track.configured_store(cfg.tracking)
-    _, experiment_id = track.ensure_experiment(cfg.exp_name, uri, artifacts)
-    return uri, experiment_id
+    client, experiment_id = track.ensure_experiment(cfg.exp_name, uri, artifacts)
+    return {"uri": uri, "experiment": cfg.exp_name, "experiment_id": experiment_id,
+            "created_ms": client.get_experiment(experiment_id).creation_time}
 
 
 def track_structure(cfg: DictConfig, exp: ExperimentPaths, name: str, metrics: Mapping,
