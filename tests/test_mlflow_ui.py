@@ -60,7 +60,7 @@ def server(tmp_path_factory):
     csv.parent.mkdir()
     TABLE.to_csv(csv, index=False)
     run_id = track.log_point("ui_check", POINT, {"cluster.object_k": "7", "variant": "base", "learn_seed": "0"},
-                             METRICS, {"table1_argmax": TABLE}, [(csv.parent, "tables_csv")], uri=uri)
+                             METRICS, {"table1_argmax": TABLE}, [(csv, "tables_csv")], uri=uri)
     variant_id = track.log_point("ui_check", POINT, {"cluster.object_k": "7", "variant": VARIANT, "learn_seed": "1"},
                                  {**METRICS, "bn_object_acc": 0.40625}, {}, uri=uri, variant=VARIANT)
     # an experiment as MLflow makes it, without aff's experiment kind: the onboarding check's control

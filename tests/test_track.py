@@ -58,6 +58,8 @@ def test_point_is_logged_with_params_metrics_table_and_artifacts(store, exp, sto
     table = load_table(store, exp, run_id)
     assert table["bn_accuracy"].tolist() == pytest.approx([0.7, 0.5, 0.6])
     assert [a.path for a in MlflowClient(store).list_artifacts(run_id, "figures")] == ["figures/plot.png"]
+    with pytest.raises(ValueError, match="is a folder; expected the files of the run"):
+        log(store, exp, artifacts=[(figure.parent, "figures")])
     # artifacts live beside the SQLite file, one folder per experiment
     assert MlflowClient(store).get_experiment_by_name(exp).artifact_location == \
         (store_dir / "mlartifacts" / exp).as_uri()

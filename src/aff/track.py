@@ -200,8 +200,9 @@ def _logged_run(client, experiment_id: str, run_name: str, tags: Mapping[str, st
         _log_batches(client, run_id, params, metrics)
         for name, table in tables.items():
             client.log_table(run_id, data=table.reset_index(drop=True), artifact_file=f"tables/{name}.json")
-        # files, never a folder: a killed job's temporary file beside them must not be logged
         for path, artifact_path in artifacts:
+            if Path(path).is_dir():  # a killed job's temporary file in it would be logged too
+                raise ValueError(f"{path} is a folder; expected the files of the run, each by name")
             if Path(path).exists():
                 client.log_artifact(run_id, str(path), artifact_path or None)
     except BaseException:
