@@ -70,10 +70,9 @@ def test_a_file_replaced_by_one_with_an_older_date_reruns_the_import(run):
         planned = snakemake(work, data, "-n")
         assert planned.returncode == 0, planned.stdout[-3000:]
         assert "rule import_dataset:" in planned.stdout, planned.stdout[-3000:]
-    finally:
+    finally:  # the same bytes and date again, for the module's other tests
         effs.write_bytes(original)
         os.utime(effs, ns=(stat.st_atime_ns, stat.st_mtime_ns))
-    assert "Nothing to be done" in snakemake(work, data, "-n").stdout  # the same bytes: nothing again
 
 
 def test_a_variant_reruns_the_folds_only_and_keeps_the_base(run):

@@ -247,18 +247,19 @@ def test_a_store_made_anew_has_another_record(tmp_path):
     made again at the same uri (experiment id 1 again) would rerun none of them."""
     import json
 
-    def create_store():  # as track_init, in a process of its own (one keeps its SQLite file open)
+    def create_store() -> list[dict]:
+        """Twice, as track_init does, in a process of its own (one keeps its SQLite file open)."""
         code = ("import json, sys; from aff.config import composed; from aff.evaluate.tracking import create_store; "
-                "print(json.dumps(create_store(composed('smoke', (sys.argv[1],)))))")
+                "cfg = composed('smoke', (sys.argv[1],)); print(json.dumps([create_store(cfg), create_store(cfg)]))")
         done = subprocess.run([sys.executable, "-c", code, f"tracking.uri=sqlite:///{tmp_path / 'mlflow.db'}"],
                               capture_output=True, text=True, timeout=300)
         assert done.returncode == 0, done.stderr[-2000:]
         return json.loads(done.stdout.strip().splitlines()[-1])
 
-    first = create_store()
-    assert create_store() == first  # the same store: the same record
+    first, same = create_store()
+    assert same == first  # the same store: the same record
     (tmp_path / "mlflow.db").unlink()
-    again = create_store()
+    again, _ = create_store()
     assert again["experiment_id"] == first["experiment_id"] and again["uri"] == first["uri"]
     assert again != first
 
