@@ -289,6 +289,10 @@ class ExperimentPaths:
     def latent(self, bottleneck: Any) -> Path:
         return self.ae_dir(bottleneck) / LATENT
 
+    def ae_files(self, bottleneck: Any) -> list[Path]:
+        """Every file learn_autoencoder writes for one bottleneck."""
+        return [self.ae_model(bottleneck), self.ae_loss(bottleneck), self.latent(bottleneck)]
+
     def shared_svm(self, name: str) -> Path:
         """One of the SHARED_BASELINES."""
         return self.svm_dir / svm_file(name)

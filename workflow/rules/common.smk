@@ -469,12 +469,11 @@ def final_targets():
     p = PLAIN.paths
     store = [p.store] if PLAIN.cfg.tracking.enabled else []
     if config.get("dataset"):
-        return [*(f for fold in range(PLAIN.cfg.dataset.folds) for f in p.fold_files(fold)), *p.cv_files,
-                p.dataset_report, *store]
+        return [*(f for fold in folds(PLAIN) for f in p.fold_files(fold)), *p.cv_files, p.dataset_report, *store]
     cfg = PLAIN.cfg
+    autoencoders = [f for b in cfg.sweep.bottleneck for f in p.ae_files(b)] if uses_autoencoder(PLAIN) else []
     learned = [p.features, p.effect_model, p.effect_categories, *(p.shared_svm(name) for name in paths.SHARED_BASELINES),
-               p.svm_predictions, *(f for b in cfg.sweep.bottleneck if uses_autoencoder(PLAIN)
-                                    for f in (p.ae_model(b), p.ae_loss(b)))]
+               p.svm_predictions, *autoencoders]
     points = [f for k, b in grid(PLAIN) for f in (*p.point(k, b).learned(), *p.point(k, b).evaluated())]
     structures = [p.nodes, p.node_states, *(f for name in cfg.bn.structures for f in p.structure_files(name))]
     # summarize's outputs by name, not only report.md: a results folder from before an output

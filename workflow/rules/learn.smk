@@ -34,9 +34,7 @@ rule learn_autoencoder:
     input:
         from_owner("learn_autoencoder", lambda o: o.paths.features),
     output:
-        PAT.ae_model("{bottleneck}"),
-        PAT.ae_loss("{bottleneck}"),
-        PAT.latent("{bottleneck}"),
+        PAT.ae_files("{bottleneck}"),
     params:
         cfg=trigger("learn_autoencoder"),
         overrides=overrides("learn_autoencoder"),
