@@ -5,8 +5,9 @@ from pathlib import Path
 
 import pytest
 import yaml
+from omegaconf import OmegaConf
 
-from aff import variants
+from aff import config, variants
 from aff.apps import job_paths
 from aff.config import DATASET_STAGES, STAGES, compose
 from aff.paths import ExperimentPaths
@@ -81,10 +82,33 @@ def test_the_same_overrides_in_another_order_make_the_same_run():
     # a contract's key is there only where its file sets it, a new node's key never
     (["++dataset.fold=1"], "++dataset.fold=1"),
     (["++bn.nodes.extra=1"], "++bn.nodes.extra=1"),
+    # ablations that choose different config groups compose alike in either order
+    (["ablation=[pca,no_shape]", "ablation=[no_shape, pca]"], "ablation=[no_shape,pca]"),
 ])
 def test_a_value_written_another_way_makes_the_same_variant(spellings, written):
     """Before, each spelling had its own folder, and the same jobs ran again in it."""
     assert {tuple(variants.effective([s])) for s in spellings} == {(written,)}
+
+
+def test_ablations_in_either_order_compose_the_same_configuration():
+    """The premise of writing an ablation list sorted, for the shipped ablations."""
+    one, other = (compose("smoke", [f"ablation=[{a},{b}]"]) for a, b in (("pca", "no_shape"), ("no_shape", "pca")))
+    assert OmegaConf.to_container(one) == OmegaConf.to_container(other)
+
+
+def test_the_order_of_ablations_that_set_keys_or_share_a_group_is_kept(tmp_path, monkeypatch):
+    (tmp_path / "ablation").mkdir()
+    for name, text in {"a": "defaults:\n  - override /cluster: pca\n", "b": "defaults:\n  - override /inputs: shape\n",
+                       "c": "defaults:\n  - override /cluster: raw\n",
+                       "own": "# @package _global_\ndefaults:\n  - override /bn: mle\nseed: 3\n"}.items():
+        (tmp_path / "ablation" / f"{name}.yaml").write_text(text)
+    monkeypatch.setattr(config, "CONF_DIR", tmp_path)
+    assert config.ablations_commute(["b", "a"])
+    assert not config.ablations_commute(["c", "a"])  # both choose cluster: the last one's choice counts
+    assert not config.ablations_commute(["own", "a"])  # its seed could meet another's
+    assert not config.ablations_commute(["b", "nope"])  # Hydra's composition names the unknown one
+    assert variants.canonical("ablation=[c,a]") == "ablation=[c,a]"
+    assert variants.canonical("ablation=[own,a]") == "ablation=[own,a]"
 
 
 @pytest.mark.parametrize("override", ["exp_name='1'", "a.b='x,y'", "a.b=1,2", "~a.b",

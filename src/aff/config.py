@@ -243,11 +243,29 @@ def check_ablations(overrides: Iterable[str]) -> None:
 def _ablation_groups(name: str) -> list[str]:
     """The config groups that ``conf/ablation/<name>.yaml`` chooses (its ``override /<group>``
     defaults); none for an unknown name, which Hydra's composition names."""
+    defaults = (_ablation_file(name) or {}).get("defaults", [])
+    return [key.split()[-1].lstrip("/") for entry in defaults if isinstance(entry, dict) for key in entry]
+
+
+def _ablation_file(name: str) -> dict | None:
+    """``conf/ablation/<name>.yaml`` as read; None for an unknown name."""
     import yaml
 
     path = CONF_DIR / "ablation" / f"{name}.yaml"
-    defaults = (yaml.safe_load(path.read_text()) or {}).get("defaults", []) if path.is_file() else []
-    return [key.split()[-1].lstrip("/") for entry in defaults if isinstance(entry, dict) for key in entry]
+    return (yaml.safe_load(path.read_text()) or {}) if path.is_file() else None
+
+
+def ablations_commute(names: Iterable[str]) -> bool:
+    """Whether ``ablation=[...]`` composes the same configuration in any order of ``names``: each
+    file only chooses config groups (a defaults list of ``override /<group>``, as every shipped
+    one does), and no two choose the same one. A file that also sets keys of its own may set
+    one that another sets too, and then the last one's value counts."""
+    files = [_ablation_file(name) for name in names]
+    if any(f is None or set(f) - {"defaults"} for f in files):
+        return False
+    groups = [g for name in names for g in _ablation_groups(name)]
+    return len(groups) == len(set(groups)) and all(
+        isinstance(entry, dict) for f in files for entry in f.get("defaults", []))
 
 
 @functools.lru_cache(maxsize=256)

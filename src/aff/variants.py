@@ -69,7 +69,9 @@ _PREFIX = {"CHANGE": "", "ADD": "+", "FORCE_ADD": "++"}
 def canonical(override: str) -> str:
     """``override`` with its value written one way, so that ``plan.threshold=0.20`` and ``=2e-1``
     are ``plan.threshold=0.2``, ``sim.camera.far=4.0`` is ``=4`` (the schema makes either the
-    number 4.0), ``[ a, b ]`` is ``[a,b]`` and ``++plan.episodes=10`` is ``plan.episodes=10``.
+    number 4.0), ``[ a, b ]`` is ``[a,b]``, ``++plan.episodes=10`` is ``plan.episodes=10`` and
+    ``ablation=[pca,no_shape]`` is ``ablation=[no_shape,pca]`` where their order changes nothing
+    (``aff.config.ablations_commute``).
     The value is Hydra's parse of the text; where the text written back would not parse to the
     same value (a string that reads as a number, a sweep, a package, a deletion, text Hydra
     cannot parse), the override is kept as typed."""
@@ -84,7 +86,10 @@ def canonical(override: str) -> str:
         return override
     if prefix == "++" and parsed.key_or_group in present_keys():
         prefix = ""  # force-adding a key that every composition holds sets it, as its plain override does
-    text = _written(parsed.value())
+    value = parsed.value()
+    if parsed.key_or_group == "ablation" and isinstance(value, list) and aff_config.ablations_commute(value):
+        value = sorted(value)  # [pca,no_shape] composes what [no_shape,pca] does
+    text = _written(value)
     if text is None:
         return override
     written = f"{prefix}{parsed.key_or_group}={text}"
@@ -92,7 +97,7 @@ def canonical(override: str) -> str:
         reparsed = _parser().parse_override(written)
     except HydraException:
         return override
-    return written if not reparsed.is_sweep_override() and _same(reparsed.value(), parsed.value()) else override
+    return written if not reparsed.is_sweep_override() and _same(reparsed.value(), value) else override
 
 
 @functools.lru_cache(maxsize=1)
