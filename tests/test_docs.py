@@ -22,6 +22,9 @@ _PATH = re.compile(r"(?<![\w/.~-])((?:benchmarks|tools|conf|src|workflow|docs|te
 _AFF_NAME = re.compile(r"(?<![\w./])(aff(?:\.\w+)+)")
 _SET_KEY = re.compile(r"(?<![\w./$-])[+~]{0,2}([a-z_]+(?:\.[a-z_0-9*]+)+)(?==)")
 _KEY_ALONE = re.compile(r"[a-z_]+(?:\.[a-z_0-9*]+)+")
+# a benchmark's command line in the docs: the script and what follows it on the line
+_BENCHMARK_RUN = re.compile(r"(benchmarks/[\w-]+\.py)([^\n`|;&>]*)")
+_OPTION = re.compile(r"(?<![\w-])(--[a-z][\w-]*)")
 _FILE_SUFFIX = re.compile(r"\.(?:py|smk|yaml|yml|md|csv|json|parquet|png|tsv|log|db|sh|txt|html|joblib|pt)$")
 
 
@@ -109,3 +112,14 @@ def test_every_aff_name_exists():
 def test_every_config_key_named_is_in_the_schema():
     missing = [(doc, key) for doc, key in _config_keys() if not _is_key(key.split("."), schema.Root)]
     assert not missing, f"named in the docs but not in src/aff/schema.py: {missing}"
+
+
+def test_every_option_given_to_a_benchmark_is_one_it_takes():
+    """A script with an argument parser; one without (snakemake_sampled.py) hands its arguments on."""
+    runs = _named(_BENCHMARK_RUN)
+    assert len(runs) > 20
+    parses = {script: (ROOT / script).read_text() for _, (script, _) in runs if (ROOT / script).is_file()}
+    parses = {script: source for script, source in parses.items() if "ArgumentParser(" in source}
+    wrong = [(doc, script, option) for doc, (script, args) in runs for option in _OPTION.findall(args)
+             if script in parses and f'"{option}"' not in parses[script]]
+    assert not wrong, f"options the docs give to benchmarks that their argument parsers lack: {wrong}"
