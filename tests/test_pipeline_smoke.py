@@ -330,6 +330,12 @@ def test_a_study_compares_its_variants_and_leaves_the_base_run_byte_identical(sm
     assert "seed" in (study / "comparison.md").read_text()
     again = snakemake(work, "-n", "--config", "experiment=smoke", "study=smoke", env=env)
     assert "Nothing to be done" in again.stdout + again.stderr
+    # what a failed forced learn_point of a member leaves: before, with the comparison there,
+    # a plain run of the study had nothing to do and the member's files stayed lost
+    shutil.rmtree(base / "variants/ablation=no_shape,learn_seed=1/sweep/object_k~5/bottleneck~2")
+    lost = snakemake(work, "-n", "--config", "experiment=smoke", "study=smoke", env=env)
+    out = lost.stdout + lost.stderr
+    assert planned_jobs(out) == {"learn_point": 1, "evaluate_point": 1, "compare_study": 1, "all": 1}, out[-3000:]
 
 
 @pytest.mark.parametrize("config, named", [

@@ -457,27 +457,53 @@ def study_targets():
     return [STUDY_DIR / name for name in ("comparison.csv", "comparison.md", "comparison.png")]
 
 
+def shared_files(o, bottlenecks):
+    """What every sweep point of run ``o`` reads: the features, the effects, the shared SVMs and
+    the autoencoders of ``bottlenecks``."""
+    p = o.paths
+    autoencoders = [f for b in bottlenecks for f in p.ae_files(b)] if uses_autoencoder(o) else []
+    return [p.features, p.effect_model, p.effect_categories, *(p.shared_svm(name) for name in paths.SHARED_BASELINES),
+            p.svm_predictions, *autoencoders]
+
+
+def point_files(o, points):
+    """What run ``o`` learns and evaluates at each of ``points``, (object_k, bottleneck) pairs."""
+    return [f for k, b in points for f in (*o.paths.point(k, b).learned(), *o.paths.point(k, b).evaluated())]
+
+
+def study_run_files():
+    """Every file the study's runs make at its points (and for its planning), which the
+    comparison is made from."""
+    files = []
+    for variant, _, o in RUNS:
+        points = [point for _, point in member_points(variant, STUDY.points)]
+        files += [*shared_files(o, sorted({b for _, b in points})), *point_files(o, points)]
+        if STUDY.plan:
+            cfg = o.cfg.plan
+            files += [*shared_files(o, [cfg.bottleneck]), *o.paths.point(cfg.object_k, cfg.bottleneck).learned(),
+                      o.paths.oracle, *o.paths.planning_files]
+        if o.cfg.tracking.enabled:
+            files.append(o.paths.store)
+    return list(dict.fromkeys(files))
+
+
 def final_targets():
     """What a plain run makes: the reports, and by name every file they link or are made from
     but the per-shard data (README, "Two cases are Snakemake's own"). Snakemake makes a
     missing file again only when something asks for it, and it removes a failed job's outputs:
     after a ``--forcerun`` that failed or was killed (which it does not remember), the points'
     files, the structures, the planning and the store's record were gone while the report
-    that links them stayed, and a plain run had nothing to do."""
+    (or a study's comparison) that is made from them stayed, and a plain run had nothing to do."""
     if config.get("study"):
-        return study_targets()
+        return [*study_targets(), *study_run_files()]
     p = PLAIN.paths
     store = [p.store] if PLAIN.cfg.tracking.enabled else []
     if config.get("dataset"):
         return [*(f for fold in folds(PLAIN) for f in p.fold_files(fold)), *p.cv_files, p.dataset_report, *store]
     cfg = PLAIN.cfg
-    autoencoders = [f for b in cfg.sweep.bottleneck for f in p.ae_files(b)] if uses_autoencoder(PLAIN) else []
-    learned = [p.features, p.effect_model, p.effect_categories, *(p.shared_svm(name) for name in paths.SHARED_BASELINES),
-               p.svm_predictions, *autoencoders]
-    points = [f for k, b in grid(PLAIN) for f in (*p.point(k, b).learned(), *p.point(k, b).evaluated())]
     structures = [p.nodes, p.node_states, *(f for name in cfg.bn.structures for f in p.structure_files(name))]
     # summarize's outputs by name, not only report.md: a results folder from before an output
     # was added gets it on a plain rerun (Snakemake reruns a job for a missing output it is asked for)
-    return [*learned, *points, *structures, p.oracle, *p.planning_files, *store,
-            p.scene_figure, *p.feature_figures, p.summary, *p.sweep_heatmaps, p.software, p.report,
-            p.planning_report, p.structure_report]
+    return [*shared_files(PLAIN, cfg.sweep.bottleneck), *point_files(PLAIN, grid(PLAIN)), *structures, p.oracle,
+            *p.planning_files, *store, p.scene_figure, *p.feature_figures, p.summary, *p.sweep_heatmaps, p.software,
+            p.report, p.planning_report, p.structure_report]
