@@ -260,12 +260,12 @@ def ablations_commute(names: Iterable[str]) -> bool:
     file only chooses config groups (a defaults list of ``override /<group>``, as every shipped
     one does), and no two choose the same one. A file that also sets keys of its own may set
     one that another sets too, and then the last one's value counts."""
-    files = [_ablation_file(name) for name in names]
-    if any(f is None or set(f) - {"defaults"} for f in files):
-        return False
+    names = list(names)
+    for f in map(_ablation_file, names):
+        if f is None or set(f) - {"defaults"} or not all(isinstance(entry, dict) for entry in f.get("defaults", [])):
+            return False
     groups = [g for name in names for g in _ablation_groups(name)]
-    return len(groups) == len(set(groups)) and all(
-        isinstance(entry, dict) for f in files for entry in f.get("defaults", []))
+    return len(groups) == len(set(groups))
 
 
 @functools.lru_cache(maxsize=256)
