@@ -243,8 +243,13 @@ def check_ablations(overrides: Iterable[str]) -> None:
 def _ablation_groups(name: str) -> list[str]:
     """The config groups that ``conf/ablation/<name>.yaml`` chooses (its ``override /<group>``
     defaults); none for an unknown name, which Hydra's composition names."""
-    defaults = (_ablation_file(name) or {}).get("defaults", [])
-    return [key.split()[-1].lstrip("/") for entry in defaults if isinstance(entry, dict) for key in entry]
+    return _chosen_groups(_ablation_file(name) or {})
+
+
+def _chosen_groups(ablation: dict) -> list[str]:
+    """The config groups an ablation file, as read, chooses."""
+    return [key.split()[-1].lstrip("/") for entry in ablation.get("defaults", []) if isinstance(entry, dict)
+            for key in entry]
 
 
 def _ablation_file(name: str) -> dict | None:
@@ -260,11 +265,11 @@ def ablations_commute(names: Iterable[str]) -> bool:
     file only chooses config groups (a defaults list of ``override /<group>``, as every shipped
     one does), and no two choose the same one. A file that also sets keys of its own may set
     one that another sets too, and then the last one's value counts."""
-    names = list(names)
-    for f in map(_ablation_file, names):
-        if f is None or set(f) - {"defaults"} or not all(isinstance(entry, dict) for entry in f.get("defaults", [])):
-            return False
-    groups = [g for name in names for g in _ablation_groups(name)]
+    files = [_ablation_file(name) for name in names]
+    if any(f is None or set(f) - {"defaults"} or not all(isinstance(entry, dict) for entry in f.get("defaults", []))
+           for f in files):
+        return False
+    groups = [g for f in files for g in _chosen_groups(f)]
     return len(groups) == len(set(groups))
 
 

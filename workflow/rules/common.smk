@@ -477,11 +477,11 @@ def study_run_files():
     files = []
     for variant, _, o in RUNS:
         points = [point for _, point in member_points(variant, STUDY.points)]
-        files += [*shared_files(o, sorted({b for _, b in points})), *point_files(o, points)]
+        plan = o.cfg.plan
+        bottlenecks = {b for _, b in points} | ({plan.bottleneck} if STUDY.plan else set())
+        files += [*shared_files(o, sorted(bottlenecks)), *point_files(o, points)]
         if STUDY.plan:
-            cfg = o.cfg.plan
-            files += [*shared_files(o, [cfg.bottleneck]), *o.paths.point(cfg.object_k, cfg.bottleneck).learned(),
-                      o.paths.oracle, *o.paths.planning_files]
+            files += [*o.paths.point(plan.object_k, plan.bottleneck).learned(), o.paths.oracle, *o.paths.planning_files]
         if o.cfg.tracking.enabled:
             files.append(o.paths.store)
     return list(dict.fromkeys(files))
